@@ -1,0 +1,51 @@
+"""One exception hierarchy for the whole toolkit.
+
+Every error a user can cause derives from :class:`BiomechError`; messages say what was wrong,
+what was expected and, where there is a finite set, the valid choices.
+"""
+
+
+class BiomechError(Exception):
+    """Base class of every error raised by biomech on bad input or an impossible request."""
+
+
+class UnknownModelError(BiomechError, KeyError):
+    """A model name that is not in the registry."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class InvalidInputError(BiomechError, ValueError):
+    """An argument of the wrong shape, type, range or with non-finite entries."""
+
+
+class SubjectError(InvalidInputError):
+    """Subject parameters (height, mass, sex) outside the supported human range."""
+
+
+class URDFError(BiomechError):
+    """A URDF file that is missing, malformed, or inconsistent."""
+
+
+class UnsupportedFeatureError(BiomechError):
+    """A URDF or model feature the engine does not handle (named in the message)."""
+
+
+class JointLimitError(InvalidInputError):
+    """A configuration outside the model's joint limits."""
+
+
+class UnknownFrameError(BiomechError, KeyError):
+    """A joint, link or frame name that the model does not have."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
+class UnreachableError(BiomechError):
+    """A target outside the workspace of a model."""
+
+
+class InfeasibleError(BiomechError):
+    """A physical outcome that makes the request impossible (a fall, a pulling foot, no gait)."""

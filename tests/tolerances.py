@@ -1,0 +1,32 @@
+"""The one place where test tolerances live.
+
+Every comparison in the suite takes its tolerance from here, so that a change of precision is a
+change in one file and the closing notes can quote these numbers.
+"""
+
+import numpy as np
+
+#: engine vs Pinocchio vs MuJoCo on the same model (relative to the largest entry)
+DYNAMICS_REL = 1e-9
+#: absolute floor for quantities that are zero in exact arithmetic
+DYNAMICS_ABS = 1e-10
+#: closed-chain / constrained dynamics (KKT solves are less well conditioned)
+CONSTRAINED_REL = 1e-8
+#: central finite differences (step ~1e-6) vs analytic derivatives
+FINITE_DIFF_REL = 1e-6
+#: symbolic (sympy) closed forms evaluated numerically vs code
+SYMBOLIC_REL = 1e-10
+#: the writing optimiser's pen path vs the prescribed letter, metres
+PEN_PATH_M = 1e-4
+#: QP solutions compared between two solvers
+QP_ABS = 1e-8
+
+
+def assert_close(a, b, rel=DYNAMICS_REL, what="") -> None:
+    """Assert max |a-b| <= rel * max(|b|_max, tiny) with a message naming the quantity."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    assert a.shape == b.shape, f"{what}: shape {a.shape} != {b.shape}"
+    scale = max(float(np.max(np.abs(b))) if b.size else 0.0, DYNAMICS_ABS / rel)
+    err = float(np.max(np.abs(a - b))) if a.size else 0.0
+    assert err <= rel * scale, f"{what}: max abs error {err:.3e} > {rel:.1e} x scale {scale:.3e}"
