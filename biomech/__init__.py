@@ -1,0 +1,15 @@
+"""biomech: mechanics of the human body on Pinocchio.
+
+>>> import biomech
+>>> arm = biomech.load("arm7")
+>>> biomech.dynamics.mass_matrix(arm, arm.neutral()).shape
+(7, 7)
+"""
+
+__version__ = "0.1.0"
+
+from biomech import dynamics, models  # noqa: E402
+from biomech.errors import BiomechError  # noqa: E402
+from biomech.models.model import Model, load  # noqa: E402
+
+__all__ = ["BiomechError", "Model", "dynamics", "load", "models", "__version__"]

@@ -1,0 +1,150 @@
+"""Rigid-body dynamics of a :class:`biomech.Model` through Pinocchio, with validated input.
+
+The equation of motion is the paper's condensed form, eq. (23),
+
+    M(q) qdd + C(q, qd) qd + g(q) = tau (+ J^T f_ext),
+
+with M the mass matrix (the metric tensor a_ab of eq. 10), C the Christoffel-consistent Coriolis
+matrix (M_dot = C + C^T) and g the generalized gravity (Pinocchio's sign: tau = g holds the
+model still). Units: SI (rad, m, s, kg, N, N m). ``q`` has ``model.nq`` entries, ``v``/``a``/``tau``
+``model.nv``. Every function checks shapes and finiteness and, with ``check_limits=True``, the
+joint limits, raising :class:`~biomech.errors.InvalidInputError` /
+:class:`~biomech.errors.JointLimitError` that say what was wrong.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from biomech.errors import InvalidInputError, JointLimitError
+from biomech.models.model import Model
+
+#: frame conventions accepted by :func:`frame_jacobian`
+REFERENCE_FRAMES = {
+    "world": pin.ReferenceFrame.WORLD,
+    "local": pin.ReferenceFrame.LOCAL,
+    "local_world_aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+}
+
+
+def vector(x, n: int, what: str) -> np.ndarray:
+    """``x`` as a float array of shape (n,), finite, or an InvalidInputError naming ``what``."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{what} must be a vector of {n} numbers, got {x!r}") from None
+    if arr.shape != (n,):
+        raise InvalidInputError(f"{what} must have shape ({n},), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.flatnonzero(~np.isfinite(arr)).tolist()
+        raise InvalidInputError(f"{what} has non-finite entries (NaN or inf) at indices {bad}")
+    return arr
+
+
+def configuration(model: Model, q, check_limits: bool = False) -> np.ndarray:
+    """A validated configuration of ``model`` (shape (nq,), finite, unit base quaternion,
+    optionally inside the joint limits)."""
+    q = vector(q, model.nq, f"q of model {model.name!r}")
+    if model.floating and abs(np.linalg.norm(q[3:7]) - 1.0) > 1e-6:
+        raise InvalidInputError(f"q[3:7] of model {model.name!r} is the base quaternion (x, y, z, w) and must have unit norm, got norm {np.linalg.norm(q[3:7]):.6g}")
+    if check_limits:
+        lo, hi = model.pin.lowerPositionLimit, model.pin.upperPositionLimit
+        out = np.flatnonzero((q < lo - 1e-12) | (q > hi + 1e-12))
+        if out.size:
+            names = _coordinate_names(model)
+            detail = "; ".join(f"{names[i]} = {q[i]:.6g} not in [{lo[i]:.6g}, {hi[i]:.6g}]" for i in out)
+            raise JointLimitError(f"q of model {model.name!r} exceeds the joint limits: {detail}")
+    return q
+
+
+def _coordinate_names(model: Model) -> list[str]:
+    names = []
+    for j, name in zip(model.pin.joints[1:], model.pin.names[1:]):
+        names += [name] if j.nq == 1 else [f"{name}[{k}]" for k in range(j.nq)]
+    return names
+
+
+def _qv(model, q, v, check_limits):
+    return configuration(model, q, check_limits), vector(v, model.nv, "v (joint velocities)")
+
+
+def mass_matrix(model: Model, q, check_limits: bool = False) -> np.ndarray:
+    """M(q), (nv, nv), symmetric: Pinocchio's CRBA (which fills the upper triangle), symmetrised."""
+    q = configuration(model, q, check_limits)
+    M = pin.crba(model.pin, model.data, q)
+    return np.triu(M) + np.triu(M, 1).T
+
+
+def inverse_dynamics(model: Model, q, v, a, fext=None, check_limits: bool = False) -> np.ndarray:
+    """tau = M a + C v + g - sum_i J_i^T f_i (RNEA), (nv,). ``fext``: optional dict
+    {joint name: pinocchio.Force in that joint's local frame}."""
+    q, v = _qv(model, q, v, check_limits)
+    a = vector(a, model.nv, "a (joint accelerations)")
+    if fext is None:
+        return pin.rnea(model.pin, model.data, q, v, a).copy()
+    return pin.rnea(model.pin, model.data, q, v, a, _forces(model, fext)).copy()
+
+
+def nonlinear_effects(model: Model, q, v, check_limits: bool = False) -> np.ndarray:
+    """h(q, v) = C(q, v) v + g(q), (nv,)."""
+    q, v = _qv(model, q, v, check_limits)
+    return pin.nonLinearEffects(model.pin, model.data, q, v).copy()
+
+
+def gravity(model: Model, q, check_limits: bool = False) -> np.ndarray:
+    """g(q), (nv,): the joint torques that hold the model still against gravity (-9.81 m/s^2 z)."""
+    q = configuration(model, q, check_limits)
+    return pin.computeGeneralizedGravity(model.pin, model.data, q).copy()
+
+
+def coriolis(model: Model, q, v, check_limits: bool = False) -> np.ndarray:
+    """C(q, v), (nv, nv), with C[c, a] = sum_b Gamma_{ab,c} v[b] (Christoffel symbols of eq. 11),
+    so that M_dot = C + C^T."""
+    q, v = _qv(model, q, v, check_limits)
+    return pin.computeCoriolisMatrix(model.pin, model.data, q, v).copy()
+
+
+def forward_dynamics(model: Model, q, v, tau, fext=None, check_limits: bool = False) -> np.ndarray:
+    """a = M^-1 (tau - C v - g + J^T f) (ABA), (nv,): the contravariant form of eq. (14)."""
+    q, v = _qv(model, q, v, check_limits)
+    tau = vector(tau, model.nv, "tau (joint torques)")
+    if fext is None:
+        return pin.aba(model.pin, model.data, q, v, tau).copy()
+    return pin.aba(model.pin, model.data, q, v, tau, _forces(model, fext)).copy()
+
+
+def frame_placement(model: Model, q, frame: str, check_limits: bool = False) -> pin.SE3:
+    """oMf: the placement of ``frame`` in the world (root) frame at q."""
+    q = configuration(model, q, check_limits)
+    fid = model.frame_id(frame)
+    pin.framesForwardKinematics(model.pin, model.data, q)
+    return pin.SE3(model.data.oMf[fid])
+
+
+def frame_jacobian(model: Model, q, frame: str, reference: str = "local_world_aligned",
+                   check_limits: bool = False) -> np.ndarray:
+    """J (6, nv) of ``frame``: linear rows first, then angular, in ``reference`` axes
+    ('world', 'local' or 'local_world_aligned' — the frame's origin velocity in world axes)."""
+    q = configuration(model, q, check_limits)
+    if reference not in REFERENCE_FRAMES:
+        raise InvalidInputError(f"reference must be one of {sorted(REFERENCE_FRAMES)}, got {reference!r}")
+    fid = model.frame_id(frame)
+    return pin.computeFrameJacobian(model.pin, model.data, q, fid, REFERENCE_FRAMES[reference]).copy()
+
+
+def center_of_mass(model: Model, q, check_limits: bool = False) -> np.ndarray:
+    """Position (3,) of the centre of mass of the moving bodies in the world frame (m)."""
+    q = configuration(model, q, check_limits)
+    return pin.centerOfMass(model.pin, model.data, q).copy()
+
+
+def _forces(model: Model, fext) -> list:
+    forces = [pin.Force.Zero() for _ in range(model.pin.njoints)]
+    for name, f in dict(fext).items():
+        if not model.pin.existJointName(name):
+            raise InvalidInputError(f"fext names joint {name!r}, which model {model.name!r} lacks; its joints are: {', '.join(model.joint_names)}")
+        if not isinstance(f, pin.Force):
+            raise InvalidInputError(f"fext[{name!r}] must be a pinocchio.Force, got {type(f).__name__}")
+        forces[model.pin.getJointId(name)] = f
+    return forces
