@@ -128,11 +128,24 @@ class Segment:
     inertia: tuple[float, float, float]  # kg m^2 about (x, y, z) = (sag, trans, long)
 
 
+#: segments of the whole body: the trunk thirds and head once, the limb segments twice
+WHOLE_BODY = {"head": 1, "upper_trunk": 1, "middle_trunk": 1, "lower_trunk": 1, "upper_arm": 2,
+              "forearm": 2, "hand": 2, "thigh": 2, "shank": 2, "foot": 2}  # fmt: skip
+
+
 def table(sex: str) -> dict[str, SegmentRow]:
     """de Leva's Table 4 for ``sex``."""
     if sex not in SEXES:
         raise SubjectError(f"sex must be one of {list(SEXES)}, got {sex!r}")
     return DE_LEVA_MALE if sex == "male" else DE_LEVA_FEMALE
+
+
+def mass_fraction(sex: str, name: str) -> float:
+    """Segment mass / body mass, normalised so that the whole body sums to exactly 1 (de Leva's
+    rounded female fractions sum to 0.9999, the male ones to 1.0000)."""
+    rows = table(sex)
+    total = sum(k * rows[s].mass for s, k in WHOLE_BODY.items())
+    return rows[name].mass / total
 
 
 def segment(subject: Subject, name: str, length: float | None = None) -> Segment:
@@ -143,7 +156,7 @@ def segment(subject: Subject, name: str, length: float | None = None) -> Segment
     """
     row = table(subject.sex)[name]
     L = row.length * subject.height if length is None else float(length)
-    m = row.mass * subject.mass
+    m = mass_fraction(subject.sex, name) * subject.mass
     inertia = tuple(m * (r * L) ** 2 for r in (row.r_sag, row.r_trans, row.r_long))
     return Segment(name, m, L, row.com * L, inertia)
 

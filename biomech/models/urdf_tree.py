@@ -2,7 +2,7 @@
 
 The model builders describe links (inertial + primitive visual geometry) and joints
 (revolute, prismatic, fixed) and this module turns them into one URDF string. Numbers are
-written with 12 significant digits and ``-0`` is normalised, so that regenerating a model gives
+written as the shortest text that round-trips a double and ``-0`` is normalised, so that regenerating a model gives
 byte-identical files.
 
 Every file carries a ``<mujoco>`` element (ignored by Pinocchio, honoured by MuJoCo) that keeps
@@ -29,11 +29,11 @@ VELOCITY = 50.0
 
 
 def num(x: float) -> str:
-    """A float as deterministic text (12 significant digits, no negative zero)."""
+    """A float as deterministic text: the shortest repr that round-trips, no negative zero."""
     x = float(x)
-    if abs(x) < 5e-13:
+    if abs(x) < 1e-15:
         x = 0.0
-    return f"{x:.12g}"
+    return "0" if x == 0.0 else repr(x)
 
 
 def vec(v) -> str:

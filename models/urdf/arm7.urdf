@@ -15,7 +15,7 @@
     <visual name="trunk_visual_0">
       <origin xyz="0 0.2254595 -0.12" rpy="0 0 0"/>
       <geometry><box size="0.2 0.450919 0.3"/></geometry>
-      <material name="trunk_material_0"><color rgba="0.35 0.5 0.75 1"/></material>
+      <material name="trunk_material_0"><color rgba="0.35 0.5 0.75 1.0"/></material>
     </visual>
   </link>
   <link name="shoulder_abduction_link">
@@ -26,12 +26,12 @@
     <inertial>
       <origin xyz="0 0 -0.16259366136" rpy="0 0 0"/>
       <mass value="1.9783"/>
-      <inertia ixx="0.0127507710523" ixy="0" ixz="0" iyy="0.011359292633" iyz="0" izz="0.0039188704038"/>
+      <inertia ixx="0.012750771052269076" ixy="0" ixz="0" iyy="0.011359292632973134" iyz="0" izz="0.003918870403802342"/>
     </inertial>
     <visual name="upper_arm_visual_0">
       <origin xyz="0 0 -0.1408469" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0472805472824" length="0.2816938"/></geometry>
-      <material name="upper_arm_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.04728054728242134" length="0.2816938"/></geometry>
+      <material name="upper_arm_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="elbow_flexion_link">
@@ -39,27 +39,27 @@
   <link name="forearm">
     <inertial>
       <origin xyz="0 0 -0.1230335103" rpy="0 0 0"/>
-      <mass value="1.1826"/>
-      <inertia ixx="0.00651794285515" ixy="0" ixz="0" iyy="0.00600874996066" iyz="0" izz="0.00125274628941"/>
+      <mass value="1.1825999999999999"/>
+      <inertia ixx="0.006517942855150853" ixy="0" ixz="0" iyy="0.006008749960656488" iyz="0" izz="0.0012527462894121985"/>
     </inertial>
     <visual name="forearm_visual_0">
       <origin xyz="0 0 -0.13449225" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0374093682005" length="0.2689845"/></geometry>
-      <material name="forearm_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.03740936820048046" length="0.2689845"/></geometry>
+      <material name="forearm_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="wrist_flexion_link">
   </link>
   <link name="hand">
     <inertial>
-      <origin xyz="0 0 -0.068081805" rpy="0 0 0"/>
-      <mass value="0.4453"/>
-      <inertia ixx="0.00130430729323" ixy="0" ixz="0" iyy="0.000870352869414" iyz="0" izz="0.000531801282654"/>
+      <origin xyz="0 0 -0.06808180500000001" rpy="0 0 0"/>
+      <mass value="0.44530000000000003"/>
+      <inertia ixx="0.001304307293226179" ixy="0" ixz="0" iyy="0.000870352869414176" iyz="0" izz="0.0005318012826536138"/>
     </inertial>
     <visual name="hand_visual_0">
       <origin xyz="0 0 -0.04308975" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0405554688196" length="0.0861795"/></geometry>
-      <material name="hand_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.04055546881962668" length="0.0861795"/></geometry>
+      <material name="hand_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="palm">
@@ -68,54 +68,54 @@
     <parent link="trunk"/>
     <child link="shoulder_abduction_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-1 0 0"/>
-    <limit lower="-0.523598775598" upper="3.14159265359" effort="1000" velocity="50"/>
+    <axis xyz="-1.0 0 0"/>
+    <limit lower="-0.5235987755982988" upper="3.141592653589793" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="shoulder_flexion" type="revolute">
     <parent link="shoulder_abduction_link"/>
     <child link="shoulder_flexion_link"/>
-    <origin xyz="0 0 0" rpy="0 1.57079632679 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="0.523598775598" upper="4.71238898038" effort="1000" velocity="50"/>
+    <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="0.5235987755982989" upper="4.71238898038469" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="shoulder_external_rotation" type="revolute">
     <parent link="shoulder_flexion_link"/>
     <child link="upper_arm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="4.71238898038" upper="7.85398163397" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="4.71238898038469" upper="7.853981633974483" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="elbow_flexion" type="revolute">
     <parent link="upper_arm"/>
     <child link="elbow_flexion_link"/>
-    <origin xyz="0 0 -0.2816938" rpy="0 -3.14159265359 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="0.523598775598" upper="3.14159265359" effort="1000" velocity="50"/>
+    <origin xyz="0 0 -0.2816938" rpy="0 -3.141592653589793 0"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="0.5235987755982987" upper="3.141592653589793" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="elbow_supination" type="revolute">
     <parent link="elbow_flexion_link"/>
     <child link="forearm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 -1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="1000" velocity="50"/>
+    <axis xyz="0 0 -1.0"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="wrist_flexion" type="revolute">
     <parent link="forearm"/>
     <child link="wrist_flexion_link"/>
-    <origin xyz="0 0 -0.2689845" rpy="0 1.57079632679 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="0.349065850399" upper="2.96705972839" effort="1000" velocity="50"/>
+    <origin xyz="0 0 -0.2689845" rpy="0 1.5707963267948966 0"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="0.34906585039886595" upper="2.9670597283903604" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="wrist_abduction" type="revolute">
     <parent link="wrist_flexion_link"/>
     <child link="hand"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="5.93411945678" upper="6.80678408278" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="5.934119456780721" upper="6.806784082777885" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="palm_fixed" type="fixed">
     <parent link="hand"/>
     <child link="palm"/>
-    <origin xyz="0 0 -0.068081805" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.06808180500000001" rpy="0 0 0"/>
   </joint>
 </robot>

@@ -15,12 +15,12 @@
     <inertial>
       <origin xyz="0 0 0.05661288045" rpy="0 0 0"/>
       <mass value="8.1541"/>
-      <inertia ixx="0.065489959674" ixy="0" ixz="0" iyy="0.0525687547015" iyz="0" izz="0.0596623964965"/>
+      <inertia ixx="0.06548995967395778" ixy="0" ixz="0" iyy="0.05256875470149582" iyz="0" izz="0.05966239649651916"/>
     </inertial>
     <visual name="pelvis_visual_0">
       <origin xyz="0 0 0.07286085" rpy="0 0 0"/>
-      <geometry><box size="0.168275025779 0.332531 0.1457217"/></geometry>
-      <material name="pelvis_material_0"><color rgba="0.35 0.5 0.75 1"/></material>
+      <geometry><box size="0.16827502577884731 0.332531 0.1457217"/></geometry>
+      <material name="pelvis_material_0"><color rgba="0.35 0.5 0.75 1.0"/></material>
     </visual>
   </link>
   <link name="r_hip_flexion_link">
@@ -31,38 +31,38 @@
     <inertial>
       <origin xyz="0 0 -0.17288782875" rpy="0 0 0"/>
       <mass value="10.3368"/>
-      <inertia ixx="0.199433879504" ixy="0" ixz="0" iyy="0.199433879504" iyz="0" izz="0.0409053090684"/>
+      <inertia ixx="0.19943387950410435" ixy="0" ixz="0" iyy="0.19943387950410435" iyz="0" izz="0.04090530906838095"/>
     </inertial>
     <visual name="r_thigh_visual_0">
       <origin xyz="0 0 -0.21109625" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0882801095379" length="0.4221925"/></geometry>
-      <material name="r_thigh_material_0"><color rgba="0.3 0.3 0.4 1"/></material>
+      <geometry><cylinder radius="0.08828010953789577" length="0.4221925"/></geometry>
+      <material name="r_thigh_material_0"><color rgba="0.3 0.3 0.4 1.0"/></material>
     </visual>
   </link>
   <link name="r_shank">
     <inertial>
-      <origin xyz="0 0 -0.19353455667" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.19353455667000002" rpy="0 0 0"/>
       <mass value="3.1609"/>
-      <inertia ixx="0.038719809915" ixy="0" ixz="0" iyy="0.0369191377861" iyz="0" izz="0.00631723896022"/>
+      <inertia ixx="0.03871980991499935" ixy="0" ixz="0" iyy="0.036919137786080344" iyz="0" izz="0.006317238960218809"/>
     </inertial>
     <visual name="r_shank_visual_0">
       <origin xyz="0 0 -0.21701565" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0481470759751" length="0.4340313"/></geometry>
-      <material name="r_shank_material_0"><color rgba="0.3 0.3 0.4 1"/></material>
+      <geometry><cylinder radius="0.048147075975057" length="0.4340313"/></geometry>
+      <material name="r_shank_material_0"><color rgba="0.3 0.3 0.4 1.0"/></material>
     </visual>
   </link>
   <link name="r_ankle_dorsiflexion_link">
   </link>
   <link name="r_foot">
     <inertial>
-      <origin xyz="0.0494101023 0 -0.0339495" rpy="0 0 0"/>
+      <origin xyz="0.04941010230000001 0 -0.0339495" rpy="0 0 0"/>
       <mass value="1.0001"/>
-      <inertia ixx="0.00102371896075" ixy="0" ixz="0" iyy="0.00399640547732" iyz="0" izz="0.00439747747391"/>
+      <inertia ixx="0.001023718960754387" ixy="0" ixz="0" iyy="0.003996405477320635" iyz="0" izz="0.004397477473911715"/>
     </inertial>
     <visual name="r_foot_visual_0">
-      <origin xyz="0.06450405 0 -0.0339495" rpy="0 0 0"/>
-      <geometry><box size="0.2580162 0.095755 0.067899"/></geometry>
-      <material name="r_foot_material_0"><color rgba="0.15 0.15 0.15 1"/></material>
+      <origin xyz="0.06450405000000001 0 -0.0339495" rpy="0 0 0"/>
+      <geometry><box size="0.25801620000000003 0.095755 0.067899"/></geometry>
+      <material name="r_foot_material_0"><color rgba="0.15 0.15 0.15 1.0"/></material>
     </visual>
   </link>
   <link name="r_heel">
@@ -79,38 +79,38 @@
     <inertial>
       <origin xyz="0 0 -0.17288782875" rpy="0 0 0"/>
       <mass value="10.3368"/>
-      <inertia ixx="0.199433879504" ixy="0" ixz="0" iyy="0.199433879504" iyz="0" izz="0.0409053090684"/>
+      <inertia ixx="0.19943387950410435" ixy="0" ixz="0" iyy="0.19943387950410435" iyz="0" izz="0.04090530906838095"/>
     </inertial>
     <visual name="l_thigh_visual_0">
       <origin xyz="0 0 -0.21109625" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0882801095379" length="0.4221925"/></geometry>
-      <material name="l_thigh_material_0"><color rgba="0.3 0.3 0.4 1"/></material>
+      <geometry><cylinder radius="0.08828010953789577" length="0.4221925"/></geometry>
+      <material name="l_thigh_material_0"><color rgba="0.3 0.3 0.4 1.0"/></material>
     </visual>
   </link>
   <link name="l_shank">
     <inertial>
-      <origin xyz="0 0 -0.19353455667" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.19353455667000002" rpy="0 0 0"/>
       <mass value="3.1609"/>
-      <inertia ixx="0.038719809915" ixy="0" ixz="0" iyy="0.0369191377861" iyz="0" izz="0.00631723896022"/>
+      <inertia ixx="0.03871980991499935" ixy="0" ixz="0" iyy="0.036919137786080344" iyz="0" izz="0.006317238960218809"/>
     </inertial>
     <visual name="l_shank_visual_0">
       <origin xyz="0 0 -0.21701565" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0481470759751" length="0.4340313"/></geometry>
-      <material name="l_shank_material_0"><color rgba="0.3 0.3 0.4 1"/></material>
+      <geometry><cylinder radius="0.048147075975057" length="0.4340313"/></geometry>
+      <material name="l_shank_material_0"><color rgba="0.3 0.3 0.4 1.0"/></material>
     </visual>
   </link>
   <link name="l_ankle_dorsiflexion_link">
   </link>
   <link name="l_foot">
     <inertial>
-      <origin xyz="0.0494101023 0 -0.0339495" rpy="0 0 0"/>
+      <origin xyz="0.04941010230000001 0 -0.0339495" rpy="0 0 0"/>
       <mass value="1.0001"/>
-      <inertia ixx="0.00102371896075" ixy="0" ixz="0" iyy="0.00399640547732" iyz="0" izz="0.00439747747391"/>
+      <inertia ixx="0.001023718960754387" ixy="0" ixz="0" iyy="0.003996405477320635" iyz="0" izz="0.004397477473911715"/>
     </inertial>
     <visual name="l_foot_visual_0">
-      <origin xyz="0.06450405 0 -0.0339495" rpy="0 0 0"/>
-      <geometry><box size="0.2580162 0.095755 0.067899"/></geometry>
-      <material name="l_foot_material_0"><color rgba="0.15 0.15 0.15 1"/></material>
+      <origin xyz="0.06450405000000001 0 -0.0339495" rpy="0 0 0"/>
+      <geometry><box size="0.25801620000000003 0.095755 0.067899"/></geometry>
+      <material name="l_foot_material_0"><color rgba="0.15 0.15 0.15 1.0"/></material>
     </visual>
   </link>
   <link name="l_heel">
@@ -125,14 +125,14 @@
   </link>
   <link name="middle_trunk">
     <inertial>
-      <origin xyz="0 0 0.11850158284" rpy="0 0 0"/>
+      <origin xyz="0 0 0.11850158284000001" rpy="0 0 0"/>
       <mass value="11.9209"/>
-      <inertia ixx="0.12865952774" ixy="0" ixz="0" iyy="0.0812354189177" iyz="0" izz="0.121294073809"/>
+      <inertia ixx="0.12865952773988873" ixy="0" ixz="0" iyy="0.08123541891770347" iyz="0" izz="0.12129407380942735"/>
     </inertial>
     <visual name="middle_trunk_visual_0">
       <origin xyz="0 0 0.1077679" rpy="0 0 0"/>
-      <geometry><box size="0.153320810664 0.3607352 0.2155358"/></geometry>
-      <material name="middle_trunk_material_0"><color rgba="0.35 0.5 0.75 1"/></material>
+      <geometry><box size="0.1533208106642667 0.36073520000000003 0.2155358"/></geometry>
+      <material name="middle_trunk_material_0"><color rgba="0.35 0.5 0.75 1.0"/></material>
     </visual>
   </link>
   <link name="thoracic_flexion_link">
@@ -141,14 +141,14 @@
   </link>
   <link name="upper_trunk">
     <inertial>
-      <origin xyz="0 0 0.1194496618" rpy="0 0 0"/>
+      <origin xyz="0 0 0.11944966180000002" rpy="0 0 0"/>
       <mass value="11.6508"/>
-      <inertia ixx="0.173872734915" ixy="0" ixz="0" iyy="0.0699064336119" iyz="0" izz="0.147291020083"/>
+      <inertia ixx="0.1738727349149587" ixy="0" ixz="0" iyy="0.06990643361187936" iyz="0" izz="0.14729102008286882"/>
     </inertial>
     <visual name="upper_trunk_visual_0">
-      <origin xyz="0 0 0.085309" rpy="0 0 0"/>
-      <geometry><box size="0.151437128165 0.450919 0.170618"/></geometry>
-      <material name="upper_trunk_material_0"><color rgba="0.35 0.5 0.75 1"/></material>
+      <origin xyz="0 0 0.08530900000000001" rpy="0 0 0"/>
+      <geometry><box size="0.15143712816494997 0.450919 0.17061800000000002"/></geometry>
+      <material name="upper_trunk_material_0"><color rgba="0.35 0.5 0.75 1.0"/></material>
     </visual>
   </link>
   <link name="neck_flexion_link">
@@ -157,19 +157,19 @@
   </link>
   <link name="head">
     <inertial>
-      <origin xyz="0 0 0.16348045712" rpy="0 0 0"/>
+      <origin xyz="0 0 0.1634804571199999" rpy="0 0 0"/>
       <mass value="5.0662"/>
-      <inertia ixx="0.0274525505196" ixy="0" ixz="0" iyy="0.0296170124711" iyz="0" izz="0.0203927007553"/>
+      <inertia ixx="0.02745255051964056" ixy="0" ixz="0" iyy="0.02961701247111432" iyz="0" izz="0.020392700755348513"/>
     </inertial>
     <visual name="head_visual_0">
-      <origin xyz="0 0 0.178457149761" rpy="0 0 0"/>
-      <geometry><sphere radius="0.106544550239"/></geometry>
-      <material name="head_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <origin xyz="0 0 0.17845714976142055" rpy="0 0 0"/>
+      <geometry><sphere radius="0.10654455023857937"/></geometry>
+      <material name="head_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
     <visual name="head_visual_1">
-      <origin xyz="0 0 0.0359562997614" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0372905925835" length="0.0719125995228"/></geometry>
-      <material name="head_material_1"><color rgba="0.87 0.7 0.58 1"/></material>
+      <origin xyz="0 0 0.03595629976142059" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03729059258350278" length="0.07191259952284118"/></geometry>
+      <material name="head_material_1"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="head_top">
@@ -182,12 +182,12 @@
     <inertial>
       <origin xyz="0 0 -0.16259366136" rpy="0 0 0"/>
       <mass value="1.9783"/>
-      <inertia ixx="0.0127507710523" ixy="0" ixz="0" iyy="0.011359292633" iyz="0" izz="0.0039188704038"/>
+      <inertia ixx="0.012750771052269076" ixy="0" ixz="0" iyy="0.011359292632973134" iyz="0" izz="0.003918870403802342"/>
     </inertial>
     <visual name="r_upper_arm_visual_0">
       <origin xyz="0 0 -0.1408469" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0472805472824" length="0.2816938"/></geometry>
-      <material name="r_upper_arm_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.04728054728242134" length="0.2816938"/></geometry>
+      <material name="r_upper_arm_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="r_elbow_flexion_link">
@@ -195,27 +195,27 @@
   <link name="r_forearm">
     <inertial>
       <origin xyz="0 0 -0.1230335103" rpy="0 0 0"/>
-      <mass value="1.1826"/>
-      <inertia ixx="0.00651794285515" ixy="0" ixz="0" iyy="0.00600874996066" iyz="0" izz="0.00125274628941"/>
+      <mass value="1.1825999999999999"/>
+      <inertia ixx="0.006517942855150853" ixy="0" ixz="0" iyy="0.006008749960656488" iyz="0" izz="0.0012527462894121985"/>
     </inertial>
     <visual name="r_forearm_visual_0">
       <origin xyz="0 0 -0.13449225" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0374093682005" length="0.2689845"/></geometry>
-      <material name="r_forearm_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.03740936820048046" length="0.2689845"/></geometry>
+      <material name="r_forearm_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="r_wrist_flexion_link">
   </link>
   <link name="r_hand">
     <inertial>
-      <origin xyz="0 0 -0.068081805" rpy="0 0 0"/>
-      <mass value="0.4453"/>
-      <inertia ixx="0.00130430729323" ixy="0" ixz="0" iyy="0.000870352869414" iyz="0" izz="0.000531801282654"/>
+      <origin xyz="0 0 -0.06808180500000001" rpy="0 0 0"/>
+      <mass value="0.44530000000000003"/>
+      <inertia ixx="0.001304307293226179" ixy="0" ixz="0" iyy="0.000870352869414176" iyz="0" izz="0.0005318012826536138"/>
     </inertial>
     <visual name="r_hand_visual_0">
       <origin xyz="0 0 -0.04308975" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0405554688196" length="0.0861795"/></geometry>
-      <material name="r_hand_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.04055546881962668" length="0.0861795"/></geometry>
+      <material name="r_hand_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="r_palm">
@@ -228,12 +228,12 @@
     <inertial>
       <origin xyz="0 0 -0.16259366136" rpy="0 0 0"/>
       <mass value="1.9783"/>
-      <inertia ixx="0.0127507710523" ixy="0" ixz="0" iyy="0.011359292633" iyz="0" izz="0.0039188704038"/>
+      <inertia ixx="0.012750771052269076" ixy="0" ixz="0" iyy="0.011359292632973134" iyz="0" izz="0.003918870403802342"/>
     </inertial>
     <visual name="l_upper_arm_visual_0">
       <origin xyz="0 0 -0.1408469" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0472805472824" length="0.2816938"/></geometry>
-      <material name="l_upper_arm_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.04728054728242134" length="0.2816938"/></geometry>
+      <material name="l_upper_arm_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="l_elbow_flexion_link">
@@ -241,27 +241,27 @@
   <link name="l_forearm">
     <inertial>
       <origin xyz="0 0 -0.1230335103" rpy="0 0 0"/>
-      <mass value="1.1826"/>
-      <inertia ixx="0.00651794285515" ixy="0" ixz="0" iyy="0.00600874996066" iyz="0" izz="0.00125274628941"/>
+      <mass value="1.1825999999999999"/>
+      <inertia ixx="0.006517942855150853" ixy="0" ixz="0" iyy="0.006008749960656488" iyz="0" izz="0.0012527462894121985"/>
     </inertial>
     <visual name="l_forearm_visual_0">
       <origin xyz="0 0 -0.13449225" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0374093682005" length="0.2689845"/></geometry>
-      <material name="l_forearm_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.03740936820048046" length="0.2689845"/></geometry>
+      <material name="l_forearm_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="l_wrist_flexion_link">
   </link>
   <link name="l_hand">
     <inertial>
-      <origin xyz="0 0 -0.068081805" rpy="0 0 0"/>
-      <mass value="0.4453"/>
-      <inertia ixx="0.00130430729323" ixy="0" ixz="0" iyy="0.000870352869414" iyz="0" izz="0.000531801282654"/>
+      <origin xyz="0 0 -0.06808180500000001" rpy="0 0 0"/>
+      <mass value="0.44530000000000003"/>
+      <inertia ixx="0.001304307293226179" ixy="0" ixz="0" iyy="0.000870352869414176" iyz="0" izz="0.0005318012826536138"/>
     </inertial>
     <visual name="l_hand_visual_0">
       <origin xyz="0 0 -0.04308975" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0405554688196" length="0.0861795"/></geometry>
-      <material name="l_hand_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.04055546881962668" length="0.0861795"/></geometry>
+      <material name="l_hand_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="l_palm">
@@ -270,290 +270,290 @@
     <parent link="pelvis"/>
     <child link="r_hip_flexion_link"/>
     <origin xyz="0 -0.1662655 0" rpy="0 0 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="-0.349065850399" upper="2.09439510239" effort="1000" velocity="50"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="-0.3490658503988659" upper="2.0943951023931953" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_hip_adduction" type="revolute">
     <parent link="r_hip_flexion_link"/>
     <child link="r_hip_adduction_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.785398163397" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.7853981633974483" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_hip_internal_rotation" type="revolute">
     <parent link="r_hip_adduction_link"/>
     <child link="r_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="0.698131700798" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-0.7853981633974483" upper="0.6981317007977318" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_knee_flexion" type="revolute">
     <parent link="r_thigh"/>
     <child link="r_shank"/>
     <origin xyz="0 0 -0.4221925" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2.44346095279" effort="1000" velocity="50"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="0" upper="2.443460952792061" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_ankle_dorsiflexion" type="revolute">
     <parent link="r_shank"/>
     <child link="r_ankle_dorsiflexion_link"/>
     <origin xyz="0 0 -0.4340313" rpy="0 0 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="-0.872664625997" upper="0.349065850399" effort="1000" velocity="50"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="-0.8726646259971648" upper="0.3490658503988659" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_ankle_inversion" type="revolute">
     <parent link="r_ankle_dorsiflexion_link"/>
     <child link="r_foot"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.349065850399" upper="0.610865238198" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.3490658503988659" upper="0.6108652381980153" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_heel_fixed" type="fixed">
     <parent link="r_foot"/>
     <child link="r_heel"/>
-    <origin xyz="-0.06450405 0 -0.067899" rpy="0 0 0"/>
+    <origin xyz="-0.06450405000000001 0 -0.067899" rpy="0 0 0"/>
   </joint>
   <joint name="r_toe_fixed" type="fixed">
     <parent link="r_foot"/>
     <child link="r_toe"/>
-    <origin xyz="0.19351215 0 -0.067899" rpy="0 0 0"/>
+    <origin xyz="0.19351215000000002 0 -0.067899" rpy="0 0 0"/>
   </joint>
   <joint name="r_sole_fixed" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole"/>
-    <origin xyz="0.06450405 0 -0.067899" rpy="0 0 0"/>
+    <origin xyz="0.06450405000000001 0 -0.067899" rpy="0 0 0"/>
   </joint>
   <joint name="l_hip_flexion" type="revolute">
     <parent link="pelvis"/>
     <child link="l_hip_flexion_link"/>
     <origin xyz="0 0.1662655 0" rpy="0 0 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="-0.349065850399" upper="2.09439510239" effort="1000" velocity="50"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="-0.3490658503988659" upper="2.0943951023931953" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_hip_adduction" type="revolute">
     <parent link="l_hip_flexion_link"/>
     <child link="l_hip_adduction_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-1 0 0"/>
-    <limit lower="-0.785398163397" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="-1.0 0 0"/>
+    <limit lower="-0.7853981633974483" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_hip_internal_rotation" type="revolute">
     <parent link="l_hip_adduction_link"/>
     <child link="l_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 -1"/>
-    <limit lower="-0.785398163397" upper="0.698131700798" effort="1000" velocity="50"/>
+    <axis xyz="0 0 -1.0"/>
+    <limit lower="-0.7853981633974483" upper="0.6981317007977318" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_knee_flexion" type="revolute">
     <parent link="l_thigh"/>
     <child link="l_shank"/>
     <origin xyz="0 0 -0.4221925" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2.44346095279" effort="1000" velocity="50"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="0" upper="2.443460952792061" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_ankle_dorsiflexion" type="revolute">
     <parent link="l_shank"/>
     <child link="l_ankle_dorsiflexion_link"/>
     <origin xyz="0 0 -0.4340313" rpy="0 0 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="-0.872664625997" upper="0.349065850399" effort="1000" velocity="50"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="-0.8726646259971648" upper="0.3490658503988659" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_ankle_inversion" type="revolute">
     <parent link="l_ankle_dorsiflexion_link"/>
     <child link="l_foot"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-1 0 0"/>
-    <limit lower="-0.349065850399" upper="0.610865238198" effort="1000" velocity="50"/>
+    <axis xyz="-1.0 0 0"/>
+    <limit lower="-0.3490658503988659" upper="0.6108652381980153" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_heel_fixed" type="fixed">
     <parent link="l_foot"/>
     <child link="l_heel"/>
-    <origin xyz="-0.06450405 0 -0.067899" rpy="0 0 0"/>
+    <origin xyz="-0.06450405000000001 0 -0.067899" rpy="0 0 0"/>
   </joint>
   <joint name="l_toe_fixed" type="fixed">
     <parent link="l_foot"/>
     <child link="l_toe"/>
-    <origin xyz="0.19351215 0 -0.067899" rpy="0 0 0"/>
+    <origin xyz="0.19351215000000002 0 -0.067899" rpy="0 0 0"/>
   </joint>
   <joint name="l_sole_fixed" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole"/>
-    <origin xyz="0.06450405 0 -0.067899" rpy="0 0 0"/>
+    <origin xyz="0.06450405000000001 0 -0.067899" rpy="0 0 0"/>
   </joint>
   <joint name="lumbar_flexion" type="revolute">
     <parent link="pelvis"/>
     <child link="lumbar_flexion_link"/>
     <origin xyz="0 0 0.1457217" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-0.523598775598" upper="1.0471975512" effort="1000" velocity="50"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="-0.5235987755982988" upper="1.0471975511965976" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="lumbar_lateral_bending" type="revolute">
     <parent link="lumbar_flexion_link"/>
     <child link="lumbar_lateral_bending_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.523598775598" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.5235987755982988" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="lumbar_rotation" type="revolute">
     <parent link="lumbar_lateral_bending_link"/>
     <child link="middle_trunk"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="0.785398163397" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-0.7853981633974483" upper="0.7853981633974483" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="thoracic_flexion" type="revolute">
     <parent link="middle_trunk"/>
     <child link="thoracic_flexion_link"/>
     <origin xyz="0 0 0.2155358" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-0.523598775598" upper="1.0471975512" effort="1000" velocity="50"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="-0.5235987755982988" upper="1.0471975511965976" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="thoracic_lateral_bending" type="revolute">
     <parent link="thoracic_flexion_link"/>
     <child link="thoracic_lateral_bending_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.523598775598" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.5235987755982988" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="thoracic_rotation" type="revolute">
     <parent link="thoracic_lateral_bending_link"/>
     <child link="upper_trunk"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="0.785398163397" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-0.7853981633974483" upper="0.7853981633974483" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="neck_flexion" type="revolute">
     <parent link="upper_trunk"/>
     <child link="neck_flexion_link"/>
-    <origin xyz="0 0 0.170618" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-0.523598775598" upper="1.0471975512" effort="1000" velocity="50"/>
+    <origin xyz="0 0 0.17061800000000002" rpy="0 0 0"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="-0.5235987755982988" upper="1.0471975511965976" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="neck_lateral_bending" type="revolute">
     <parent link="neck_flexion_link"/>
     <child link="neck_lateral_bending_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.523598775598" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.5235987755982988" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="neck_rotation" type="revolute">
     <parent link="neck_lateral_bending_link"/>
     <child link="head"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="0.785398163397" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-0.7853981633974483" upper="0.7853981633974483" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="head_top_fixed" type="fixed">
     <parent link="head"/>
     <child link="head_top"/>
-    <origin xyz="0 0 0.2850017" rpy="0 0 0"/>
+    <origin xyz="0 0 0.2850016999999999" rpy="0 0 0"/>
   </joint>
   <joint name="r_shoulder_abduction" type="revolute">
     <parent link="upper_trunk"/>
     <child link="r_shoulder_abduction_link"/>
-    <origin xyz="0 -0.2254595 0.170618" rpy="0 0 0"/>
-    <axis xyz="-1 0 0"/>
-    <limit lower="-0.523598775598" upper="3.14159265359" effort="1000" velocity="50"/>
+    <origin xyz="0 -0.2254595 0.17061800000000002" rpy="0 0 0"/>
+    <axis xyz="-1.0 0 0"/>
+    <limit lower="-0.5235987755982988" upper="3.141592653589793" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_shoulder_flexion" type="revolute">
     <parent link="r_shoulder_abduction_link"/>
     <child link="r_shoulder_flexion_link"/>
-    <origin xyz="0 0 0" rpy="0 1.57079632679 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="0.523598775598" upper="4.71238898038" effort="1000" velocity="50"/>
+    <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="0.5235987755982989" upper="4.71238898038469" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_shoulder_external_rotation" type="revolute">
     <parent link="r_shoulder_flexion_link"/>
     <child link="r_upper_arm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="4.71238898038" upper="7.85398163397" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="4.71238898038469" upper="7.853981633974483" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_elbow_flexion" type="revolute">
     <parent link="r_upper_arm"/>
     <child link="r_elbow_flexion_link"/>
-    <origin xyz="0 0 -0.2816938" rpy="0 -3.14159265359 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="0.523598775598" upper="3.14159265359" effort="1000" velocity="50"/>
+    <origin xyz="0 0 -0.2816938" rpy="0 -3.141592653589793 0"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="0.5235987755982987" upper="3.141592653589793" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_elbow_supination" type="revolute">
     <parent link="r_elbow_flexion_link"/>
     <child link="r_forearm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 -1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="1000" velocity="50"/>
+    <axis xyz="0 0 -1.0"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_wrist_flexion" type="revolute">
     <parent link="r_forearm"/>
     <child link="r_wrist_flexion_link"/>
-    <origin xyz="0 0 -0.2689845" rpy="0 1.57079632679 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="0.349065850399" upper="2.96705972839" effort="1000" velocity="50"/>
+    <origin xyz="0 0 -0.2689845" rpy="0 1.5707963267948966 0"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="0.34906585039886595" upper="2.9670597283903604" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_wrist_abduction" type="revolute">
     <parent link="r_wrist_flexion_link"/>
     <child link="r_hand"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="5.93411945678" upper="6.80678408278" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="5.934119456780721" upper="6.806784082777885" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="r_palm_fixed" type="fixed">
     <parent link="r_hand"/>
     <child link="r_palm"/>
-    <origin xyz="0 0 -0.068081805" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.06808180500000001" rpy="0 0 0"/>
   </joint>
   <joint name="l_shoulder_abduction" type="revolute">
     <parent link="upper_trunk"/>
     <child link="l_shoulder_abduction_link"/>
-    <origin xyz="0 0.2254595 0.170618" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.523598775598" upper="3.14159265359" effort="1000" velocity="50"/>
+    <origin xyz="0 0.2254595 0.17061800000000002" rpy="0 0 0"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.5235987755982988" upper="3.141592653589793" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_shoulder_flexion" type="revolute">
     <parent link="l_shoulder_abduction_link"/>
     <child link="l_shoulder_flexion_link"/>
-    <origin xyz="0 0 0" rpy="0 1.57079632679 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="0.523598775598" upper="4.71238898038" effort="1000" velocity="50"/>
+    <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="0.5235987755982989" upper="4.71238898038469" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_shoulder_external_rotation" type="revolute">
     <parent link="l_shoulder_flexion_link"/>
     <child link="l_upper_arm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 -1"/>
-    <limit lower="4.71238898038" upper="7.85398163397" effort="1000" velocity="50"/>
+    <axis xyz="0 0 -1.0"/>
+    <limit lower="4.71238898038469" upper="7.853981633974483" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_elbow_flexion" type="revolute">
     <parent link="l_upper_arm"/>
     <child link="l_elbow_flexion_link"/>
-    <origin xyz="0 0 -0.2816938" rpy="0 -3.14159265359 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="0.523598775598" upper="3.14159265359" effort="1000" velocity="50"/>
+    <origin xyz="0 0 -0.2816938" rpy="0 -3.141592653589793 0"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="0.5235987755982987" upper="3.141592653589793" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_elbow_supination" type="revolute">
     <parent link="l_elbow_flexion_link"/>
     <child link="l_forearm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_wrist_flexion" type="revolute">
     <parent link="l_forearm"/>
     <child link="l_wrist_flexion_link"/>
-    <origin xyz="0 0 -0.2689845" rpy="0 1.57079632679 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="0.349065850399" upper="2.96705972839" effort="1000" velocity="50"/>
+    <origin xyz="0 0 -0.2689845" rpy="0 1.5707963267948966 0"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="0.34906585039886595" upper="2.9670597283903604" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_wrist_abduction" type="revolute">
     <parent link="l_wrist_flexion_link"/>
     <child link="l_hand"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-1 0 0"/>
-    <limit lower="5.93411945678" upper="6.80678408278" effort="1000" velocity="50"/>
+    <axis xyz="-1.0 0 0"/>
+    <limit lower="5.934119456780721" upper="6.806784082777885" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="l_palm_fixed" type="fixed">
     <parent link="l_hand"/>
     <child link="l_palm"/>
-    <origin xyz="0 0 -0.068081805" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.06808180500000001" rpy="0 0 0"/>
   </joint>
 </robot>

@@ -15,26 +15,26 @@
   </link>
   <link name="shank">
     <inertial>
-      <origin xyz="0 0 -0.19353455667" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.19353455667000002" rpy="0 0 0"/>
       <mass value="3.1609"/>
-      <inertia ixx="0.038719809915" ixy="0" ixz="0" iyy="0.0369191377861" iyz="0" izz="0.00631723896022"/>
+      <inertia ixx="0.03871980991499935" ixy="0" ixz="0" iyy="0.036919137786080344" iyz="0" izz="0.006317238960218809"/>
     </inertial>
     <visual name="shank_visual_0">
       <origin xyz="0 0 -0.21701565" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0481470759751" length="0.4340313"/></geometry>
-      <material name="shank_material_0"><color rgba="0.3 0.3 0.4 1"/></material>
+      <geometry><cylinder radius="0.048147075975057" length="0.4340313"/></geometry>
+      <material name="shank_material_0"><color rgba="0.3 0.3 0.4 1.0"/></material>
     </visual>
   </link>
   <link name="foot">
     <inertial>
-      <origin xyz="0.0494101023 0 -0.0339495" rpy="0 0 0"/>
+      <origin xyz="0.04941010230000001 0 -0.0339495" rpy="0 0 0"/>
       <mass value="1.0001"/>
-      <inertia ixx="0.00102371896075" ixy="0" ixz="0" iyy="0.00399640547732" iyz="0" izz="0.00439747747391"/>
+      <inertia ixx="0.001023718960754387" ixy="0" ixz="0" iyy="0.003996405477320635" iyz="0" izz="0.004397477473911715"/>
     </inertial>
     <visual name="foot_visual_0">
-      <origin xyz="0.06450405 0 -0.0339495" rpy="0 0 0"/>
-      <geometry><box size="0.2580162 0.095755 0.067899"/></geometry>
-      <material name="foot_material_0"><color rgba="0.15 0.15 0.15 1"/></material>
+      <origin xyz="0.06450405000000001 0 -0.0339495" rpy="0 0 0"/>
+      <geometry><box size="0.25801620000000003 0.095755 0.067899"/></geometry>
+      <material name="foot_material_0"><color rgba="0.15 0.15 0.15 1.0"/></material>
     </visual>
   </link>
   <link name="ankle_centre">
@@ -49,15 +49,15 @@
     <parent link="thigh"/>
     <child link="shank"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2.44346095279" effort="1000" velocity="50"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="0" upper="2.443460952792061" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="ankle" type="revolute">
     <parent link="shank"/>
     <child link="foot"/>
     <origin xyz="0 0 -0.4340313" rpy="0 0 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="-0.872664625997" upper="0.349065850399" effort="1000" velocity="50"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="-0.8726646259971648" upper="0.3490658503988659" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="ankle_centre_fixed" type="fixed">
     <parent link="shank"/>
@@ -67,16 +67,16 @@
   <joint name="heel_fixed" type="fixed">
     <parent link="foot"/>
     <child link="heel"/>
-    <origin xyz="-0.06450405 0 -0.067899" rpy="0 0 0"/>
+    <origin xyz="-0.06450405000000001 0 -0.067899" rpy="0 0 0"/>
   </joint>
   <joint name="toe_fixed" type="fixed">
     <parent link="foot"/>
     <child link="toe"/>
-    <origin xyz="0.19351215 0 -0.067899" rpy="0 0 0"/>
+    <origin xyz="0.19351215000000002 0 -0.067899" rpy="0 0 0"/>
   </joint>
   <joint name="sole_fixed" type="fixed">
     <parent link="foot"/>
     <child link="sole"/>
-    <origin xyz="0.06450405 0 -0.067899" rpy="0 0 0"/>
+    <origin xyz="0.06450405000000001 0 -0.067899" rpy="0 0 0"/>
   </joint>
 </robot>

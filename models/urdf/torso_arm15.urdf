@@ -15,12 +15,12 @@
     <inertial>
       <origin xyz="0 0 0.05661288045" rpy="0 0 0"/>
       <mass value="8.1541"/>
-      <inertia ixx="0.065489959674" ixy="0" ixz="0" iyy="0.0525687547015" iyz="0" izz="0.0596623964965"/>
+      <inertia ixx="0.06548995967395778" ixy="0" ixz="0" iyy="0.05256875470149582" iyz="0" izz="0.05966239649651916"/>
     </inertial>
     <visual name="pelvis_visual_0">
       <origin xyz="0 0 0.07286085" rpy="0 0 0"/>
-      <geometry><box size="0.168275025779 0.332531 0.1457217"/></geometry>
-      <material name="pelvis_material_0"><color rgba="0.35 0.5 0.75 1"/></material>
+      <geometry><box size="0.16827502577884731 0.332531 0.1457217"/></geometry>
+      <material name="pelvis_material_0"><color rgba="0.35 0.5 0.75 1.0"/></material>
     </visual>
   </link>
   <link name="lower_spine_flexion_link">
@@ -29,14 +29,14 @@
   </link>
   <link name="middle_trunk">
     <inertial>
-      <origin xyz="0 0 0.11850158284" rpy="0 0 0"/>
+      <origin xyz="0 0 0.11850158284000001" rpy="0 0 0"/>
       <mass value="11.9209"/>
-      <inertia ixx="0.12865952774" ixy="0" ixz="0" iyy="0.0812354189177" iyz="0" izz="0.121294073809"/>
+      <inertia ixx="0.12865952773988873" ixy="0" ixz="0" iyy="0.08123541891770347" iyz="0" izz="0.12129407380942735"/>
     </inertial>
     <visual name="middle_trunk_visual_0">
       <origin xyz="0 0 0.1077679" rpy="0 0 0"/>
-      <geometry><box size="0.153320810664 0.3607352 0.2155358"/></geometry>
-      <material name="middle_trunk_material_0"><color rgba="0.35 0.5 0.75 1"/></material>
+      <geometry><box size="0.1533208106642667 0.36073520000000003 0.2155358"/></geometry>
+      <material name="middle_trunk_material_0"><color rgba="0.35 0.5 0.75 1.0"/></material>
     </visual>
   </link>
   <link name="upper_spine_flexion_link">
@@ -45,31 +45,31 @@
   </link>
   <link name="upper_trunk">
     <inertial>
-      <origin xyz="0 0 0.1194496618" rpy="0 0 0"/>
+      <origin xyz="0 0 0.11944966180000002" rpy="0 0 0"/>
       <mass value="11.6508"/>
-      <inertia ixx="0.173872734915" ixy="0" ixz="0" iyy="0.0699064336119" iyz="0" izz="0.147291020083"/>
+      <inertia ixx="0.1738727349149587" ixy="0" ixz="0" iyy="0.06990643361187936" iyz="0" izz="0.14729102008286882"/>
     </inertial>
     <visual name="upper_trunk_visual_0">
-      <origin xyz="0 0 0.085309" rpy="0 0 0"/>
-      <geometry><box size="0.151437128165 0.450919 0.170618"/></geometry>
-      <material name="upper_trunk_material_0"><color rgba="0.35 0.5 0.75 1"/></material>
+      <origin xyz="0 0 0.08530900000000001" rpy="0 0 0"/>
+      <geometry><box size="0.15143712816494997 0.450919 0.17061800000000002"/></geometry>
+      <material name="upper_trunk_material_0"><color rgba="0.35 0.5 0.75 1.0"/></material>
     </visual>
   </link>
   <link name="head">
     <inertial>
-      <origin xyz="0 0 0.16348045712" rpy="0 0 0"/>
+      <origin xyz="0 0 0.1634804571199999" rpy="0 0 0"/>
       <mass value="5.0662"/>
-      <inertia ixx="0.0274525505196" ixy="0" ixz="0" iyy="0.0296170124711" iyz="0" izz="0.0203927007553"/>
+      <inertia ixx="0.02745255051964056" ixy="0" ixz="0" iyy="0.02961701247111432" iyz="0" izz="0.020392700755348513"/>
     </inertial>
     <visual name="head_visual_0">
-      <origin xyz="0 0 0.178457149761" rpy="0 0 0"/>
-      <geometry><sphere radius="0.106544550239"/></geometry>
-      <material name="head_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <origin xyz="0 0 0.17845714976142055" rpy="0 0 0"/>
+      <geometry><sphere radius="0.10654455023857937"/></geometry>
+      <material name="head_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
     <visual name="head_visual_1">
-      <origin xyz="0 0 0.0359562997614" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0372905925835" length="0.0719125995228"/></geometry>
-      <material name="head_material_1"><color rgba="0.87 0.7 0.58 1"/></material>
+      <origin xyz="0 0 0.03595629976142059" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03729059258350278" length="0.07191259952284118"/></geometry>
+      <material name="head_material_1"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="clavicle_elevation_link">
@@ -84,12 +84,12 @@
     <inertial>
       <origin xyz="0 0 -0.16259366136" rpy="0 0 0"/>
       <mass value="1.9783"/>
-      <inertia ixx="0.0127507710523" ixy="0" ixz="0" iyy="0.011359292633" iyz="0" izz="0.0039188704038"/>
+      <inertia ixx="0.012750771052269076" ixy="0" ixz="0" iyy="0.011359292632973134" iyz="0" izz="0.003918870403802342"/>
     </inertial>
     <visual name="upper_arm_visual_0">
       <origin xyz="0 0 -0.1408469" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0472805472824" length="0.2816938"/></geometry>
-      <material name="upper_arm_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.04728054728242134" length="0.2816938"/></geometry>
+      <material name="upper_arm_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="elbow_extension_link">
@@ -97,27 +97,27 @@
   <link name="forearm">
     <inertial>
       <origin xyz="0 0 -0.1230335103" rpy="0 0 0"/>
-      <mass value="1.1826"/>
-      <inertia ixx="0.00651794285515" ixy="0" ixz="0" iyy="0.00600874996066" iyz="0" izz="0.00125274628941"/>
+      <mass value="1.1825999999999999"/>
+      <inertia ixx="0.006517942855150853" ixy="0" ixz="0" iyy="0.006008749960656488" iyz="0" izz="0.0012527462894121985"/>
     </inertial>
     <visual name="forearm_visual_0">
       <origin xyz="0 0 -0.13449225" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0374093682005" length="0.2689845"/></geometry>
-      <material name="forearm_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.03740936820048046" length="0.2689845"/></geometry>
+      <material name="forearm_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="wrist_flexion_link">
   </link>
   <link name="hand">
     <inertial>
-      <origin xyz="0 0 -0.068081805" rpy="0 0 0"/>
-      <mass value="0.4453"/>
-      <inertia ixx="0.00130430729323" ixy="0" ixz="0" iyy="0.000870352869414" iyz="0" izz="0.000531801282654"/>
+      <origin xyz="0 0 -0.06808180500000001" rpy="0 0 0"/>
+      <mass value="0.44530000000000003"/>
+      <inertia ixx="0.001304307293226179" ixy="0" ixz="0" iyy="0.000870352869414176" iyz="0" izz="0.0005318012826536138"/>
     </inertial>
     <visual name="hand_visual_0">
       <origin xyz="0 0 -0.04308975" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0405554688196" length="0.0861795"/></geometry>
-      <material name="hand_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <geometry><cylinder radius="0.04055546881962668" length="0.0861795"/></geometry>
+      <material name="hand_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="palm">
@@ -126,115 +126,115 @@
     <parent link="pelvis"/>
     <child link="lower_spine_flexion_link"/>
     <origin xyz="0 0 0.1457217" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-0.523598775598" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="-0.5235987755982988" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="lower_spine_lateral_bending" type="revolute">
     <parent link="lower_spine_flexion_link"/>
     <child link="lower_spine_lateral_bending_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.261799387799" upper="0.261799387799" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.2617993877991494" upper="0.2617993877991494" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="lower_spine_rotation" type="revolute">
     <parent link="lower_spine_lateral_bending_link"/>
     <child link="middle_trunk"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-0.174532925199" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-0.17453292519943295" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="upper_spine_flexion" type="revolute">
     <parent link="middle_trunk"/>
     <child link="upper_spine_flexion_link"/>
     <origin xyz="0 0 0.2155358" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-0.174532925199" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="-0.17453292519943295" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="upper_spine_lateral_bending" type="revolute">
     <parent link="upper_spine_flexion_link"/>
     <child link="upper_spine_lateral_bending_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.523598775598" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.5235987755982988" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="upper_spine_rotation" type="revolute">
     <parent link="upper_spine_lateral_bending_link"/>
     <child link="upper_trunk"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-0.174532925199" upper="0.523598775598" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-0.17453292519943295" upper="0.5235987755982988" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="neck_fixed" type="fixed">
     <parent link="upper_trunk"/>
     <child link="head"/>
-    <origin xyz="0 0 0.170618" rpy="0 0 0"/>
+    <origin xyz="0 0 0.17061800000000002" rpy="0 0 0"/>
   </joint>
   <joint name="clavicle_elevation" type="prismatic">
     <parent link="upper_trunk"/>
     <child link="clavicle_elevation_link"/>
-    <origin xyz="0 -0.2254595 0.170618" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-0.0381" upper="0.0381" effort="1000" velocity="50"/>
+    <origin xyz="0 -0.2254595 0.17061800000000002" rpy="0 0 0"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-0.0381" upper="0.0381" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="clavicle_protraction" type="prismatic">
     <parent link="clavicle_elevation_link"/>
     <child link="clavicle_protraction_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.0381" upper="0.0381" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.0381" upper="0.0381" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="shoulder_abduction" type="revolute">
     <parent link="clavicle_protraction_link"/>
     <child link="shoulder_abduction_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-1 0 0"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="1000" velocity="50"/>
+    <axis xyz="-1.0 0 0"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="shoulder_flexion" type="revolute">
     <parent link="shoulder_abduction_link"/>
     <child link="shoulder_flexion_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="-2.09439510239" upper="1.91986217719" effort="1000" velocity="50"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="-2.0943951023931953" upper="1.9198621771937623" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="shoulder_internal_rotation" type="revolute">
     <parent link="shoulder_flexion_link"/>
     <child link="upper_arm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1.0471975512" upper="2.09439510239" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-1.0471975511965976" upper="2.0943951023931953" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="elbow_extension" type="revolute">
     <parent link="upper_arm"/>
     <child link="elbow_extension_link"/>
     <origin xyz="0 0 -0.2816938" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-2.61799387799" upper="0" effort="1000" velocity="50"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="-2.6179938779914944" upper="0" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="forearm_supination" type="revolute">
     <parent link="elbow_extension_link"/>
     <child link="forearm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 -1"/>
-    <limit lower="-3.14159265359" upper="0" effort="1000" velocity="50"/>
+    <axis xyz="0 0 -1.0"/>
+    <limit lower="-3.141592653589793" upper="0" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="wrist_flexion" type="revolute">
     <parent link="forearm"/>
     <child link="wrist_flexion_link"/>
     <origin xyz="0 0 -0.2689845" rpy="0 0 0"/>
-    <axis xyz="0 -1 0"/>
-    <limit lower="-1.0471975512" upper="1.0471975512" effort="1000" velocity="50"/>
+    <axis xyz="0 -1.0 0"/>
+    <limit lower="-1.0471975511965976" upper="1.0471975511965976" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="wrist_radial_deviation" type="revolute">
     <parent link="wrist_flexion_link"/>
     <child link="hand"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="-1 0 0"/>
-    <limit lower="-0.349065850399" upper="0.349065850399" effort="1000" velocity="50"/>
+    <axis xyz="-1.0 0 0"/>
+    <limit lower="-0.3490658503988659" upper="0.3490658503988659" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="palm_fixed" type="fixed">
     <parent link="hand"/>
     <child link="palm"/>
-    <origin xyz="0 0 -0.068081805" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.06808180500000001" rpy="0 0 0"/>
   </joint>
 </robot>

@@ -15,110 +15,110 @@
     <visual name="trunk_visual_0">
       <origin xyz="-0.1 0 0" rpy="0 0 0"/>
       <geometry><box size="0.2 0.3 0.1"/></geometry>
-      <material name="trunk_material_0"><color rgba="0.35 0.5 0.75 1"/></material>
+      <material name="trunk_material_0"><color rgba="0.35 0.5 0.75 1.0"/></material>
     </visual>
   </link>
   <link name="upper_arm">
     <inertial>
-      <origin xyz="0.11544 0 0" rpy="0 0 0"/>
+      <origin xyz="0.11544000000000001 0 0" rpy="0 0 0"/>
       <mass value="1.9783"/>
-      <inertia ixx="0.001975451248" ixy="0" ixz="0" iyy="0.005726070652" iyz="0" izz="0.0064274967"/>
+      <inertia ixx="0.0019754512480000003" ixy="0" ixz="0" iyy="0.0057260706520000015" iyz="0" izz="0.0064274966999999985"/>
     </inertial>
     <visual name="upper_arm_visual_0">
-      <origin xyz="0.1 0 0" rpy="0 1.57079632679 0"/>
-      <geometry><cylinder radius="0.0561120507484" length="0.2"/></geometry>
-      <material name="upper_arm_material_0"><color rgba="0.85 0.68 0.55 1"/></material>
+      <origin xyz="0.1 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.056112050748363895" length="0.2"/></geometry>
+      <material name="upper_arm_material_0"><color rgba="0.85 0.68 0.55 1.0"/></material>
     </visual>
   </link>
   <link name="forearm">
     <inertial>
       <origin xyz="0.11435 0 0" rpy="0 0 0"/>
-      <mass value="1.1826"/>
-      <inertia ixx="0.0010821529125" ixy="0" ixz="0" iyy="0.0051905053125" iyz="0" izz="0.0056303586"/>
+      <mass value="1.1825999999999999"/>
+      <inertia ixx="0.0010821529125" ixy="0" ixz="0" iyy="0.0051905053125000005" iyz="0" izz="0.0056303586"/>
     </inertial>
     <visual name="forearm_visual_0">
-      <origin xyz="0.125 0 0" rpy="0 1.57079632679 0"/>
-      <geometry><cylinder radius="0.0388037766925" length="0.25"/></geometry>
-      <material name="forearm_material_0"><color rgba="0.85 0.68 0.55 1"/></material>
+      <origin xyz="0.125 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.038803776692530885" length="0.25"/></geometry>
+      <material name="forearm_material_0"><color rgba="0.85 0.68 0.55 1.0"/></material>
     </visual>
   </link>
   <link name="hand">
     <inertial>
       <origin xyz="0.0948 0 0" rpy="0 0 0"/>
       <mass value="0.31171"/>
-      <inertia ixx="0.000721775227824" ixy="0" ixz="0" iyy="0.00118126668946" iyz="0" izz="0.00177024148762"/>
+      <inertia ixx="0.0007217752278240001" ixy="0" ixz="0" iyy="0.001181266689456" iyz="0" izz="0.0017702414876159998"/>
     </inertial>
     <visual name="hand_visual_0">
-      <origin xyz="0.06 0 0" rpy="0 1.57079632679 0"/>
-      <geometry><cylinder radius="0.0343685166392" length="0.12"/></geometry>
-      <material name="hand_material_0"><color rgba="0.85 0.68 0.55 1"/></material>
+      <origin xyz="0.06 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.034368516639220116" length="0.12"/></geometry>
+      <material name="hand_material_0"><color rgba="0.85 0.68 0.55 1.0"/></material>
     </visual>
   </link>
   <link name="finger_proximal">
     <inertial>
       <origin xyz="0.102 0 0" rpy="0 0 0"/>
-      <mass value="0.08906"/>
-      <inertia ixx="8.906e-06" ixy="0" ixz="0" iyy="8.906e-06" iyz="0" izz="8.906e-06"/>
+      <mass value="0.08906000000000001"/>
+      <inertia ixx="8.906000000000002e-06" ixy="0" ixz="0" iyy="8.906000000000002e-06" iyz="0" izz="8.906000000000002e-06"/>
     </inertial>
     <visual name="finger_proximal_visual_0">
       <origin xyz="0.102 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.006"/></geometry>
-      <material name="finger_proximal_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <material name="finger_proximal_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="finger_distal">
     <inertial>
-      <origin xyz="0.114 0 0" rpy="0 0 0"/>
-      <mass value="0.04453"/>
-      <inertia ixx="4.453e-06" ixy="0" ixz="0" iyy="4.453e-06" iyz="0" izz="4.453e-06"/>
+      <origin xyz="0.11399999999999999 0 0" rpy="0 0 0"/>
+      <mass value="0.04453000000000001"/>
+      <inertia ixx="4.453000000000001e-06" ixy="0" ixz="0" iyy="4.453000000000001e-06" iyz="0" izz="4.453000000000001e-06"/>
     </inertial>
     <visual name="finger_distal_visual_0">
-      <origin xyz="0.114 0 0" rpy="0 0 0"/>
+      <origin xyz="0.11399999999999999 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.006"/></geometry>
-      <material name="finger_distal_material_0"><color rgba="0.87 0.7 0.58 1"/></material>
+      <material name="finger_distal_material_0"><color rgba="0.87 0.7 0.58 1.0"/></material>
     </visual>
   </link>
   <link name="pen">
     <visual name="pen_visual_0">
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.003"/></geometry>
-      <material name="pen_material_0"><color rgba="0.15 0.15 0.15 1"/></material>
+      <material name="pen_material_0"><color rgba="0.15 0.15 0.15 1.0"/></material>
     </visual>
   </link>
   <joint name="shoulder" type="revolute">
     <parent link="trunk"/>
     <child link="upper_arm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1.57079632679" upper="3.14159265359" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-1.5707963267948966" upper="3.141592653589793" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="elbow" type="revolute">
     <parent link="upper_arm"/>
     <child link="forearm"/>
     <origin xyz="0.2 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="2.61799387799" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="0" upper="2.6179938779914944" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="wrist" type="revolute">
     <parent link="forearm"/>
     <child link="hand"/>
     <origin xyz="0.25 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1.2217304764" upper="1.3962634016" effort="1000" velocity="50"/>
+    <axis xyz="0 0 1.0"/>
+    <limit lower="-1.2217304763960306" upper="1.3962634015954636" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="finger_x" type="prismatic">
     <parent link="hand"/>
     <child link="finger_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="-0.01" upper="0.01" effort="1000" velocity="50"/>
+    <axis xyz="1.0 0 0"/>
+    <limit lower="-0.01" upper="0.01" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="finger_y" type="prismatic">
     <parent link="finger_proximal"/>
     <child link="finger_distal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-0.01" upper="0.01" effort="1000" velocity="50"/>
+    <axis xyz="0 1.0 0"/>
+    <limit lower="-0.01" upper="0.01" effort="1000.0" velocity="50.0"/>
   </joint>
   <joint name="pen_fixed" type="fixed">
     <parent link="finger_distal"/>

@@ -1,0 +1,20 @@
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+import biomech  # noqa: E402
+
+MODEL_NAMES = biomech.models.names()
+
+
+@pytest.fixture
+def rng():
+    """A seeded generator: every random state in the suite is reproducible."""
+    return np.random.default_rng(20261213)
+
+
+@pytest.fixture(params=MODEL_NAMES)
+def model(request):
+    return biomech.load(request.param)
