@@ -1,0 +1,64 @@
+"""The ``biomech`` command line: run in-process through biomech.cli.main and once as a real
+subprocess of the installed entry point."""
+
+import subprocess
+import sys
+
+import pytest
+
+import biomech
+from biomech.cli import main
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_models_table_lists_every_model_with_dof_and_mass(capsys):
+    code, out, _ = run(capsys, "models")
+    assert code == 0
+    for name in biomech.models.names():
+        m = biomech.load(name)
+        row = next(line for line in out.splitlines() if line.startswith(name + " "))
+        assert row.split()[1] == str(m.nv) and row.split()[2] == f"{m.total_mass:.2f}"
+
+
+def test_info_shows_joints_limits_and_segments(capsys):
+    code, out, _ = run(capsys, "info", "torso_arm15")
+    assert code == 0
+    assert "clavicle_elevation" in out and "prismatic" in out and "[-0.0381, 0.0381] m" in out
+    assert "upper_arm" in out and "mass [kg]" in out
+
+
+def test_build_writes_a_loadable_urdf_for_another_subject(capsys, tmp_path):
+    out_file = tmp_path / "sub" / "arm.urdf"
+    code, out, _ = run(capsys, "build", "arm7", "--height", "1.60", "--mass", "58", "--sex", "female", "--out", str(out_file))
+    assert code == 0 and str(out_file) in out
+    m = biomech.load(str(out_file))
+    fr = biomech.models.anthropometry.mass_fraction
+    assert m.total_mass == pytest.approx(58 * sum(fr("female", s) for s in ("upper_arm", "forearm", "hand")), rel=1e-12)
+    assert "female, 1.600 m, 58.0 kg" in out_file.read_text()
+    assert list(tmp_path.joinpath("sub").iterdir()) == [out_file]  # no temporary left behind
+
+
+@pytest.mark.parametrize(
+    "argv,match",
+    [
+        (("info", "arm9"), "biomech: error: unknown model 'arm9'; valid models are: arm7, body, leg2, torso_arm15, writer5"),
+        (("build", "arm7", "--height", "2.9", "--out", "x.urdf"), "biomech: error: subject height 2.9 m is outside the human range"),
+        (("build", "leg2", "--sex", "other", "--out", "x.urdf"), "biomech: error: subject sex must be one of ['male', 'female']"),
+    ],
+)
+def test_errors_are_one_line_and_exit_2(capsys, argv, match, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, *argv)
+    assert code == 2
+    assert err.startswith(match) and "Traceback" not in err
+    assert not any(tmp_path.iterdir())  # nothing written
+
+
+def test_console_entry_point_runs():
+    out = subprocess.run([sys.executable, "-m", "biomech", "models"], capture_output=True, text=True, check=True)
+    assert "writer5" in out.stdout
