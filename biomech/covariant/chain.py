@@ -1,0 +1,193 @@
+"""The covariant engine's public object: :class:`Chain`, a URDF tree in the paper's form."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from biomech.covariant import christoffel as _chr
+from biomech.covariant import dynamics as _dyn
+from biomech.covariant import kinematics as _kin
+from biomech.covariant import metric as _met
+from biomech.covariant.rodrigues import skew
+from biomech.covariant.topology import Topology
+from biomech.covariant.urdf import ChainData, parse_urdf
+from biomech.errors import InvalidInputError, UnknownFrameError
+
+#: gravity acceleration in the root frame, m/s^2 (Pinocchio's default)
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+class Chain:
+    """A tree of one-DOF joints with the paper's kinematics and covariant dynamics (eq. 1-15).
+
+    Every method takes one state (``q`` of shape (n,)) or a batch (shape (N, n)); results gain
+    the same leading shape. Joint coordinates: rad for revolute and continuous joints (one angle
+    each), m for prismatic joints. Vectors are in the root frame (the URDF root link's frame).
+    """
+
+    def __init__(self, data: ChainData, gravity: np.ndarray = GRAVITY):
+        self.data = data
+        self.topo = Topology.from_parent(data.parent)
+        self.g = np.asarray(gravity, dtype=float)
+        K = skew((1.0 - data.xi)[:, None] * data.e)
+        self._K, self._K2 = K, K @ K
+        self._masks = _chr.derivative_masks(self.topo)
+
+    @classmethod
+    def from_urdf(cls, path: str | os.PathLike, mimic: str = "error") -> Chain:
+        """Read a URDF file with the engine's own parser (see :func:`parse_urdf`)."""
+        return cls(parse_urdf(os.fspath(path), mimic=mimic))
+
+    @classmethod
+    def from_urdf_string(cls, xml: str, mimic: str = "error") -> Chain:
+        """Read URDF XML text with the engine's own parser."""
+        if not xml.lstrip().startswith("<"):
+            raise InvalidInputError("from_urdf_string expects XML text starting with '<'")
+        return cls(parse_urdf(xml, mimic=mimic))
+
+    # ------------------------------------------------------------------ bookkeeping
+    @property
+    def n(self) -> int:
+        """Number of joint coordinates (moving joints)."""
+        return self.data.n
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names in coordinate order (that of ``pinocchio.buildModelFromUrdf``)."""
+        return list(self.data.joint_names)
+
+    @property
+    def link_names(self) -> list[str]:
+        return list(self.data.link_body)
+
+    def __repr__(self) -> str:
+        return f"Chain({self.data.name!r}, n={self.n})"
+
+    def _vec(self, x, what: str) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        if x.ndim < 1 or x.shape[-1] != self.n:
+            raise InvalidInputError(f"{what} must have shape (n,) or (N, n) with n = {self.n}; got {x.shape}")
+        if not np.all(np.isfinite(x)):
+            raise InvalidInputError(f"{what} has non-finite entries")
+        return x
+
+    def _placements(self, q) -> _kin.Placements:
+        return _kin.placements(self.data, self.topo, self._K, self._K2, self._vec(q, "q"))
+
+    def _link(self, link: str) -> tuple[int, np.ndarray, np.ndarray]:
+        if link not in self.data.link_body:
+            raise UnknownFrameError(
+                f"link {link!r} is not in {self.data.name!r}; links: {sorted(self.data.link_body)}"
+            )
+        return self.data.link_body[link], self.data.link_R[link], self.data.link_p[link]
+
+    def _point(self, pl: _kin.Placements, link: str, point) -> tuple[int, np.ndarray]:
+        """Body index and root-frame position of a point given in a link's frame."""
+        body, R_bl, p_bl = self._link(link)
+        r = p_bl + R_bl @ (np.zeros(3) if point is None else np.asarray(point, dtype=float))
+        if body < 0:
+            return body, np.broadcast_to(r, pl.O.shape[:-2] + (3,)).copy()
+        return body, pl.O[..., body, :] + np.einsum("...kl,l->...k", pl.R[..., body, :, :], r)
+
+    # ------------------------------------------------------------------ kinematics
+    def frame_placement(self, q, link: str) -> tuple[np.ndarray, np.ndarray]:
+        """(R, p) of a URDF link frame in the root frame, eq. (3)-(4); (..., 3, 3), (..., 3) m."""
+        pl = self._placements(q)
+        body, R_bl, p_bl = self._link(link)
+        if body < 0:
+            shape = pl.O.shape[:-2]
+            return np.broadcast_to(R_bl, shape + (3, 3)).copy(), np.broadcast_to(p_bl, shape + (3,)).copy()
+        R = pl.R[..., body, :, :]
+        return R @ R_bl, pl.O[..., body, :] + np.einsum("...kl,l->...k", R, p_bl)
+
+    def position(self, q, link: str, point=None) -> np.ndarray:
+        """Eq. (3): r_H of a point (coordinates ``point`` in the link frame, default its origin)."""
+        return self._point(self._placements(q), link, point)[1]
+
+    def angular_velocities(self, q, qd) -> np.ndarray:
+        """Eq. (6): omega_i of every body (..., n, 3), rad/s, in the root frame."""
+        return _kin.angular_velocities(self.data, self.topo, self._placements(q), self._vec(qd, "qd"))
+
+    def mass_centre_T(self, q) -> np.ndarray:
+        """Eq. (8): T[..., i, b, :] = T_b(i), so that v_Ci = sum_b T_b(i) qd^b (eq. 7)."""
+        return _kin.mass_centre_T(self.data, self.topo, self._placements(q))
+
+    def mass_centres(self, q) -> np.ndarray:
+        """Mass centres C_i of the bodies (..., n, 3), m."""
+        return self._placements(q).c
+
+    def jacobian(self, q, link: str, point=None) -> np.ndarray:
+        """Point Jacobian [J] of eq. (2), (..., 6, n): rows 0-2 T_b(P) (eq. 8), rows 3-5 Omega_b.
+
+        ``point`` in the link frame (default the link origin); the velocity of the point and the
+        angular velocity of its body are J @ qd, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED).
+        """
+        pl = self._placements(q)
+        body, P = self._point(pl, link, point)
+        T, W = _kin.point_T(self.data, self.topo, pl, body, P)
+        return np.concatenate([T, W], axis=-2)
+
+    def adjoint_vector(self, q, qd, link: str, point=None) -> np.ndarray:
+        """Adjoint vector A(q, qd) of eq. (2), (..., 6): the point's acceleration (m/s^2) and its
+        body's angular acceleration (rad/s^2) at qdd = 0, so that acc = J qdd + A."""
+        pl = self._placements(q)
+        body, P = self._point(pl, link, point)
+        A_lin, A_ang = _kin.adjoint_vector(self.data, self.topo, pl, body, P, self._vec(qd, "qd"))
+        return np.concatenate([A_lin, A_ang], axis=-1)
+
+    # ------------------------------------------------------------------ metric and Christoffel
+    def metric(self, q) -> np.ndarray:
+        """Metric tensor a_ab of eq. (10) (= mass matrix), (..., n, n)."""
+        return _met.metric(self.data, self.topo, self._placements(q))
+
+    def kinetic_energy(self, q, qd) -> np.ndarray:
+        """E_k = 1/2 qd^T [a] qd of eq. (10), J."""
+        return _met.kinetic_energy(self.metric(q), self._vec(qd, "qd"))
+
+    def metric_derivatives(self, q) -> np.ndarray:
+        """dM[..., g, a, b] = d a_ab / d q^g, analytic (see :mod:`christoffel`)."""
+        return _chr.metric_derivatives(self.data, self.topo, self._masks, self._placements(q))
+
+    def christoffel_first(self, q) -> np.ndarray:
+        """Eq. (11): G[..., a, b, c] = Gamma_{ab,c}, (..., n, n, n)."""
+        return _chr.christoffel_first(self.metric_derivatives(q))
+
+    def christoffel_second(self, q) -> np.ndarray:
+        """Eq. (15): G2[..., a, b, c] = Gamma^c_{ab}, (..., n, n, n)."""
+        return _chr.christoffel_second(self.metric(q), self.christoffel_first(q))
+
+    def coriolis(self, q, qd) -> np.ndarray:
+        """C[..., c, a] = sum_b Gamma_{ab,c} qd^b: C @ qd is the velocity term of eq. (9) and
+        d a/dt = C + C^T (the matrix of ``pinocchio.computeCoriolisMatrix``)."""
+        return np.einsum("...abc,...b->...ca", self.christoffel_first(q), self._vec(qd, "qd"))
+
+    # ------------------------------------------------------------------ forces and dynamics
+    def gravity(self, q) -> np.ndarray:
+        """Generalized gravity g(q) = -Q^a of the weights (eq. 12), Pinocchio's sign, (..., n)."""
+        return _dyn.gravity(self.data, self.topo, self._placements(q), self.g)
+
+    def point_force(self, q, link: str, F, point=None, M=None) -> np.ndarray:
+        """Eq. (12): generalized force of a force F (N) at a point of a link (and a couple M, N m)."""
+        pl = self._placements(q)
+        body, P = self._point(pl, link, point)
+        return _dyn.point_force(
+            self.data, self.topo, pl, body, P, np.asarray(F, float), None if M is None else np.asarray(M, float)
+        )
+
+    def actuator_forces(self, q, M, P) -> np.ndarray:
+        """Eq. (13): Q^u from actuator torque vectors M (..., n, 3) and force vectors P (..., n, 3)."""
+        return _dyn.actuator_forces(self.data, self._placements(q), np.asarray(M, float), np.asarray(P, float))
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """Eq. (9): Q = a qdd + Gamma qd qd + g(q), gravity included (Pinocchio's rnea), (..., n)."""
+        pl = self._placements(q)
+        return _dyn.inverse_dynamics(self.data, self.topo, pl, self._vec(qd, "qd"), self._vec(qdd, "qdd"), self.g)
+
+    def forward_dynamics(self, q, qd, Q) -> np.ndarray:
+        """Eq. (14): qdd = [a]^{-1} (Q - Gamma qd qd - g(q)) (Pinocchio's aba), (..., n)."""
+        pl = self._placements(q)
+        qd = self._vec(qd, "qd")
+        bias = _dyn.inverse_dynamics(self.data, self.topo, pl, qd, np.zeros_like(qd), self.g)
+        return _dyn.forward_dynamics(_met.metric(self.data, self.topo, pl), self._vec(Q, "Q"), bias)
