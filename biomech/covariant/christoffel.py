@@ -45,13 +45,15 @@ def metric_derivatives(
 ) -> np.ndarray:
     """d a_ab / d q^g of the metric of eq. (10), analytically; dM[..., g, a, b], shape (..., n, n, n)."""
     S = motion_vectors(data, pl)
+    St = np.swapaxes(S, -1, -2)  # (..., 6, n)
     Ic = composite_inertias(topo, body_inertias(data, pl))
-    Z = np.einsum("...gkl,...al->...gak", motion_cross_matrix(S), S)  # S_g x S_a
-    F = np.einsum("...hkl,...bl->...hbk", Ic, S)  # Ic_h S_b
+    Z = motion_cross_matrix(S) @ St[..., None, :, :]  # Z[g, :, a] = S_g x S_a
+    F = Ic @ St[..., None, :, :]  # F[h, :, b] = Ic_h S_b
     n = data.n
-    G1 = F[..., topo.deeper, np.arange(n)[None, :], :]  # Ic_{deeper(g,b)} S_b
+    Fhb = np.swapaxes(F, -1, -2).reshape(F.shape[:-3] + (n * n, 6))
+    G1 = np.take(Fhb, topo.deeper_flat, axis=-2).reshape(F.shape[:-3] + (n, n, 6))  # Ic_{h(g,b)} S_b
     m1, m2 = masks
-    D = -(m1 * np.einsum("...gak,...gbk->...gab", Z, G1) + m2 * np.einsum("...gak,...gbk->...gab", F, Z))
+    D = -(m1 * (np.swapaxes(Z, -1, -2) @ np.swapaxes(G1, -1, -2)) + m2 * (np.swapaxes(F, -1, -2) @ Z))
     return D + np.swapaxes(D, -1, -2)
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from biomech.covariant.kinematics import Placements, point_T
+from biomech.covariant.rodrigues import cross
 from biomech.covariant.spatial import (
     body_inertias,
     force_cross,
@@ -30,7 +31,7 @@ def gravity(data: ChainData, topo: Topology, pl: Placements, g: np.ndarray) -> n
     Mb = topo.S.T @ data.m
     mc = topo.S.T @ (data.m[:, None] * pl.c)  # (..., n, 3)
     lever = mc - Mb[:, None] * pl.O
-    Qa = (1.0 - data.xi) * np.einsum("...bk,...bk->...b", pl.e, np.cross(lever, g)) + data.xi * Mb * (
+    Qa = (1.0 - data.xi) * np.einsum("...bk,...bk->...b", pl.e, cross(lever, g)) + data.xi * Mb * (
         pl.e @ g
     )
     return -Qa

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biomech.covariant.rodrigues import rodrigues_from_skew
+from biomech.covariant.rodrigues import cross, rodrigues_from_skew
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
@@ -77,7 +77,7 @@ def point_T(data: ChainData, topo: Topology, pl: Placements, body: int, P: np.nd
     """
     mask = topo.S[body] if body >= 0 else np.zeros(data.n)
     xib = (1.0 - data.xi) * mask
-    T = xib[:, None] * np.cross(pl.e, P[..., None, :] - pl.O) + (data.xi * mask)[:, None] * pl.e
+    T = xib[:, None] * cross(pl.e, P[..., None, :] - pl.O) + (data.xi * mask)[:, None] * pl.e
     W = xib[:, None] * pl.e
     return np.swapaxes(T, -1, -2), np.swapaxes(W, -1, -2)
 
@@ -89,7 +89,7 @@ def mass_centre_T(data: ChainData, topo: Topology, pl: Placements):
     """
     xib = 1.0 - data.xi
     Rbi = pl.c[..., :, None, :] - pl.O[..., None, :, :]
-    T = xib[:, None] * np.cross(pl.e[..., None, :, :], Rbi) + data.xi[:, None] * pl.e[..., None, :, :]
+    T = xib[:, None] * cross(pl.e[..., None, :, :], Rbi) + data.xi[:, None] * pl.e[..., None, :, :]
     return topo.S[:, :, None] * T
 
 
@@ -115,14 +115,14 @@ def adjoint_vector(
         return z, z.copy()
     xib = 1.0 - data.xi
     omega = angular_velocities(data, topo, pl, qd)
-    u = np.cross(omega, pl.e)
+    u = cross(omega, pl.e)
     # velocities of the joint points O_b: v_Ob = sum_{a<=b} T_a(O_b) qd^a
     w = (xib * qd)[..., None] * pl.e
-    v_O = np.cross(omega, pl.O) - topo.S @ np.cross(w, pl.O) + topo.S @ ((data.xi * qd)[..., None] * pl.e)
+    v_O = cross(omega, pl.O) - topo.S @ cross(w, pl.O) + topo.S @ ((data.xi * qd)[..., None] * pl.e)
     T, _ = point_T(data, topo, pl, body, P)
     v_P = np.einsum("...kb,...b->...k", T, qd)
     wq = topo.S[body] * qd
-    rev = np.cross(u, P[..., None, :] - pl.O) + np.cross(pl.e, v_P[..., None, :] - v_O)
+    rev = cross(u, P[..., None, :] - pl.O) + cross(pl.e, v_P[..., None, :] - v_O)
     A_lin = np.einsum("...b,...bk->...k", wq * xib, rev) + np.einsum("...b,...bk->...k", wq * data.xi, u)
     A_ang = np.einsum("...b,...bk->...k", wq * xib, u)
     return A_lin, A_ang

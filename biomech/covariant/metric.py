@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from biomech.covariant.kinematics import Placements, mass_centre_T
+from biomech.covariant.kinematics import Placements
+from biomech.covariant.spatial import body_inertias, composite_inertias, motion_vectors
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
@@ -14,18 +15,18 @@ def metric(data: ChainData, topo: Topology, pl: Placements) -> np.ndarray:
 
     a_ab = sum_i ( m_i T_a(i) . T_b(i) + Omega_a(i) . J_i Omega_b(i) ),
     with T of eq. (8), Omega_a(i) = xibar_a e_a for a <= i (eq. 6) and J_i the central inertia
-    J_Ci of body i in root axes. Units: kg m^2 (revolute-revolute), kg m (mixed), kg (prismatic).
+    J_Ci of body i in root axes. The sum runs over the bodies i below both a and b; with the
+    motion vectors S of :mod:`spatial` it is regrouped as a_ab = S_a . Ic_k S_b, k the deeper of
+    a and b (zero if they are on different branches). Units: kg m^2 (revolute-revolute),
+    kg m (mixed), kg (prismatic-prismatic).
     """
-    T = mass_centre_T(data, topo, pl)  # (..., i, b, 3)
-    W = topo.S[:, :, None] * ((1.0 - data.xi)[:, None] * pl.e[..., None, :, :])
-    J = np.einsum("...ikl,ilm,...ijm->...ikj", pl.R, data.J_C, pl.R)
-    JW = np.einsum("...ikl,...ibl->...ibk", J, W)
-    X = np.concatenate([T, W], axis=-1)  # (..., i, b, 6)
-    Y = np.concatenate([data.m[:, None, None] * T, JW], axis=-1)
+    S = motion_vectors(data, pl)
+    Ic = composite_inertias(topo, body_inertias(data, pl))
     n = data.n
-    Xf = np.swapaxes(X, -3, -2).reshape(X.shape[:-3] + (n, -1))
-    Yf = np.swapaxes(Y, -3, -2).reshape(Y.shape[:-3] + (n, -1))
-    a = Xf @ np.swapaxes(Yf, -1, -2)
+    F = Ic @ np.swapaxes(S, -1, -2)[..., None, :, :]  # F[h, :, b] = Ic_h S_b
+    Fhb = np.swapaxes(F, -1, -2).reshape(F.shape[:-3] + (n * n, 6))
+    G = np.take(Fhb, topo.deeper_flat, axis=-2).reshape(F.shape[:-3] + (n, n, 6))
+    a = np.einsum("...abk,...ak->...ab", G, S) * topo.comparable
     return 0.5 * (a + np.swapaxes(a, -1, -2))
 
 

@@ -21,6 +21,16 @@ def skew(e: np.ndarray) -> np.ndarray:
     return K
 
 
+_I1 = np.array([1, 2, 0])
+_I2 = np.array([2, 0, 1])
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Vector product a x b = [a^d] b of eq. (5) over the last axis (broadcasting; faster than
+    ``np.cross`` on small arrays)."""
+    return a[..., _I1] * b[..., _I2] - a[..., _I2] * b[..., _I1]
+
+
 def rodrigues(e: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Rodrigues matrix of eq. (4): [A] = [I] + [e^d]^2 (1 - cos q) + [e^d] sin q.
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from biomech.covariant.kinematics import Placements
-from biomech.covariant.rodrigues import skew
+from biomech.covariant.rodrigues import cross, skew
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
@@ -21,29 +21,30 @@ def motion_vectors(data: ChainData, pl: Placements) -> np.ndarray:
     """S_b = (xibar_b e_b, xibar_b O_b x e_b + xi_b e_b), shape (..., n, 6)."""
     xib = (1.0 - data.xi)[:, None]
     return np.concatenate(
-        [xib * pl.e, xib * np.cross(pl.O, pl.e) + data.xi[:, None] * pl.e], axis=-1
+        [xib * pl.e, xib * cross(pl.O, pl.e) + data.xi[:, None] * pl.e], axis=-1
     )
 
 
 def motion_cross_matrix(S: np.ndarray) -> np.ndarray:
     """Matrix of S x (.) for motion vectors S = (w, v): [[w^, 0], [v^, w^]], shape (..., 6, 6)."""
-    W, V = skew(S[..., :3]), skew(S[..., 3:])
-    Z = np.zeros_like(W)
-    return np.concatenate(
-        [np.concatenate([W, Z], axis=-1), np.concatenate([V, W], axis=-1)], axis=-2
-    )
+    X = np.zeros(S.shape[:-1] + (6, 6))
+    W = skew(S[..., :3])
+    X[..., :3, :3] = W
+    X[..., 3:, 3:] = W
+    X[..., 3:, :3] = skew(S[..., 3:])
+    return X
 
 
 def motion_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b for motion vectors a = (w1, v1), b = (w2, v2): (w1 x w2, w1 x v2 + v1 x w2)."""
     w1, v1, w2, v2 = a[..., :3], a[..., 3:], b[..., :3], b[..., 3:]
-    return np.concatenate([np.cross(w1, w2), np.cross(w1, v2) + np.cross(v1, w2)], axis=-1)
+    return np.concatenate([cross(w1, w2), cross(w1, v2) + cross(v1, w2)], axis=-1)
 
 
 def force_cross(a: np.ndarray, f: np.ndarray) -> np.ndarray:
     """a x* f for a motion a = (w, v) and a force f = (n, f): (w x n + v x f, w x f)."""
     w, v, n_, f_ = a[..., :3], a[..., 3:], f[..., :3], f[..., 3:]
-    return np.concatenate([np.cross(w, n_) + np.cross(v, f_), np.cross(w, f_)], axis=-1)
+    return np.concatenate([cross(w, n_) + cross(v, f_), cross(w, f_)], axis=-1)
 
 
 def body_inertias(data: ChainData, pl: Placements) -> np.ndarray:
@@ -53,15 +54,15 @@ def body_inertias(data: ChainData, pl: Placements) -> np.ndarray:
     inertia of eq. 10 turned into the root frame) and c = C_i; it maps (omega, v at the origin) to
     (moment of momentum about the origin, momentum).
     """
-    m = data.m
-    J = np.einsum("...ikl,ilm,...ijm->...ikj", pl.R, data.J_C, pl.R)
+    m = data.m[:, None, None]
     c = pl.c
-    cc = np.einsum("...ik,...il->...ikl", c, c)
-    c2 = np.einsum("...ik,...ik->...i", c, c)[..., None, None] * np.eye(3)
-    mC = m[:, None, None] * skew(c)
-    top = np.concatenate([J + m[:, None, None] * (c2 - cc), mC], axis=-1)
-    bottom = np.concatenate([-mC, np.broadcast_to(m[:, None, None] * np.eye(3), mC.shape)], axis=-1)
-    return np.concatenate([top, bottom], axis=-2)
+    I = np.zeros(c.shape[:-1] + (6, 6))
+    mcx = m * skew(c)
+    I[..., :3, :3] = pl.R @ data.J_C @ np.swapaxes(pl.R, -1, -2) - mcx @ skew(c)
+    I[..., :3, 3:] = mcx
+    I[..., 3:, :3] = -mcx
+    I[..., 3:, 3:] = m * np.eye(3)
+    return I
 
 
 def composite_inertias(topo: Topology, I: np.ndarray) -> np.ndarray:

@@ -17,6 +17,7 @@ class Topology:
             paper's notation: T_b(i) and Omega_b(i) vanish for b > i, eq. 8a).
         comparable: (n, n) bool, a <= b or b <= a (both on one path from the root).
         deeper: (n, n) int, the deeper of a, b where comparable (0 elsewhere).
+        deeper_flat: (n * n,) int, deeper[g, b] * n + b (gathers F[deeper[g, b], b]).
         jumps: parent-pointer arrays for log-depth composition of placements, sentinel index n
             stands for the root frame.
     """
@@ -25,6 +26,7 @@ class Topology:
     S: np.ndarray
     comparable: np.ndarray
     deeper: np.ndarray
+    deeper_flat: np.ndarray
     jumps: tuple[np.ndarray, ...]
 
     @classmethod
@@ -49,4 +51,5 @@ class Topology:
             jumps.append(P)
             P = P[P]
             reach *= 2
-        return cls(parent, S, comparable, deeper, tuple(jumps))
+        deeper_flat = (deeper * n + np.arange(n)[None, :]).ravel()
+        return cls(parent, S, comparable, deeper, deeper_flat, tuple(jumps))

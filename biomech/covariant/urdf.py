@@ -204,7 +204,7 @@ def parse_urdf(source: str, mimic: str = "error") -> ChainData:
             raise UnsupportedFeatureError(
                 f"joint {jname!r} mimics joint "
                 f"{joint.find('mimic').get('joint')!r}; mimic joints are not supported "
-                "(pass mimic='independent' to give it its own coordinate, as Pinocchio does)"
+                "(pass mimic='independent', or --mimic-independent on the command line, to give it its own coordinate as Pinocchio does)"
             )
         p_el, c_el = joint.find("parent"), joint.find("child")
         plink = p_el.get("link") if p_el is not None else None

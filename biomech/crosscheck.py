@@ -1,0 +1,260 @@
+"""Cross-check of the covariant engine (:mod:`biomech.covariant`) against Pinocchio on one URDF.
+
+At seeded random states both engines compute, from the same file read by two parsers:
+frame placements and Jacobians of every link, the adjoint vector of eq. (2), the metric a (eq. 10)
+vs ``crba``, C(q, qd) vs ``computeCoriolisMatrix``, Gamma_{ab,c} (eq. 11) vs central finite
+differences of ``crba``, g(q) vs ``computeGeneralizedGravity``, the inverse dynamics of eq. (9)
+vs ``rnea`` and the forward dynamics of eq. (14) vs ``aba``. The report gives, per quantity, the
+largest absolute and relative error over the samples and the state where it was worst.
+
+Relative error of one sample: max |engine - pinocchio| / max(max |pinocchio|, FLOOR), FLOOR
+making quantities that vanish exactly (gravity of a planar table model) absolute.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from biomech.covariant import Chain
+from biomech.errors import InvalidInputError, URDFError
+
+#: relative tolerance of every engine-vs-Pinocchio quantity (issue 3: <= 1e-9)
+REL_TOL = 1e-9
+#: relative tolerance of Gamma vs 5-point central differences of crba (truncation O(h^4))
+FD_REL_TOL = 1e-9
+#: finite-difference step for Gamma, rad or m
+FD_STEP = 1e-3
+#: scale below which errors count as absolute (same as tests' DYNAMICS_ABS / DYNAMICS_REL)
+FLOOR = 0.1
+
+QUANTITIES = ("placement", "jacobian", "adjoint", "M", "C", "Gamma", "g", "tau", "qdd")
+
+
+@dataclass
+class QuantityError:
+    """Worst disagreement on one quantity over all samples."""
+
+    name: str
+    reference: str
+    max_abs: float = 0.0
+    max_rel: float = 0.0
+    tol: float = REL_TOL
+    worst_sample: int = -1
+    worst_q: list = field(default_factory=list)
+    worst_qd: list = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return bool(self.max_rel <= self.tol)
+
+    def update(self, k: int, ours, ref, q: np.ndarray, qd: np.ndarray) -> None:
+        ours, ref = np.asarray(ours, float), np.asarray(ref, float)
+        err = float(np.max(np.abs(ours - ref))) if ref.size else 0.0
+        rel = err / max(float(np.max(np.abs(ref))) if ref.size else 0.0, FLOOR)
+        self.max_abs = max(self.max_abs, err)
+        if rel >= self.max_rel or self.worst_sample < 0:
+            self.max_rel, self.worst_sample = rel, k
+            self.worst_q, self.worst_qd = q.tolist(), qd.tolist()
+
+
+@dataclass
+class CrosscheckReport:
+    """Engine vs Pinocchio on one URDF: one :class:`QuantityError` per quantity."""
+
+    source: str
+    n: int
+    samples: int
+    seed: int
+    quantities: list[QuantityError]
+
+    @property
+    def passed(self) -> bool:
+        return all(qe.passed for qe in self.quantities)
+
+    def __getitem__(self, name: str) -> QuantityError:
+        for qe in self.quantities:
+            if qe.name == name:
+                return qe
+        raise KeyError(f"no quantity {name!r}; quantities: {', '.join(QUANTITIES)}")
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        for qd_, qe in zip(d["quantities"], self.quantities):
+            qd_["passed"] = qe.passed
+        d["passed"] = self.passed
+        return d
+
+    def table(self) -> str:
+        lines = [
+            f"crosscheck {self.source}: n = {self.n}, {self.samples} samples, seed {self.seed}",
+            f"{'quantity':<10} {'vs pinocchio':<34} {'max abs':>10} {'max rel':>10} {'tol':>8} "
+            f"{'worst':>5}  ok",
+        ]
+        for qe in self.quantities:
+            lines.append(
+                f"{qe.name:<10} {qe.reference:<34} {qe.max_abs:10.2e} {qe.max_rel:10.2e} "
+                f"{qe.tol:8.0e} {qe.worst_sample:5d}  {'yes' if qe.passed else 'NO'}"
+            )
+        lines.append("PASSED" if self.passed else "FAILED: some quantity above tolerance")
+        return "\n".join(lines)
+
+
+def pinocchio_q(model: pin.Model, chain: Chain, q: np.ndarray) -> np.ndarray:
+    """Pinocchio's configuration vector for the engine's q (a continuous joint -> cos, sin)."""
+    out = np.zeros(model.nq)
+    for i, joint in enumerate(model.joints[1:]):
+        if joint.nq == 2:
+            out[joint.idx_q : joint.idx_q + 2] = math.cos(q[i]), math.sin(q[i])
+        else:
+            out[joint.idx_q] = q[i]
+    return out
+
+
+def random_state(chain: Chain, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    """(q, qd, qdd, Q): q uniform inside finite URDF limits, else in [-pi, pi] (rad) or
+    [-0.5, 0.5] (m); qd, qdd, Q standard normal."""
+    d = chain.data
+    wide = np.where(d.xi > 0, 0.5, math.pi)
+    lo = np.where(np.isfinite(d.lower), d.lower, -wide)
+    hi = np.where(np.isfinite(d.upper), d.upper, wide)
+    n = chain.n
+    return rng.uniform(lo, hi), rng.normal(size=n), rng.normal(size=n), rng.normal(size=n)
+
+
+def _sym(M: np.ndarray) -> np.ndarray:
+    return np.triu(M) + np.triu(M, 1).T
+
+
+def fd_christoffel(model: pin.Model, data: pin.Data, chain: Chain, q: np.ndarray, h: float = FD_STEP):
+    """Gamma_{ab,c} of eq. (11) from 5-point central differences of Pinocchio's crba, (n, n, n)."""
+    n = chain.n
+    dM = np.zeros((n, n, n))
+    for g in range(n):
+        acc = np.zeros((n, n))
+        for s, w in ((-2, 1.0), (-1, -8.0), (1, 8.0), (2, -1.0)):
+            qs = q.copy()
+            qs[g] += s * h
+            acc += w * _sym(pin.crba(model, data, pinocchio_q(model, chain, qs)))
+        dM[g] = acc / (12.0 * h)
+    return 0.5 * (dM + np.einsum("bca->abc", dM) - np.einsum("cab->abc", dM))
+
+
+def crosscheck(
+    urdf_path: str | os.PathLike, samples: int = 10, seed: int = 0, mimic: str = "error",
+    gamma: bool = True,
+) -> CrosscheckReport:
+    """Compare the covariant engine with Pinocchio on ``urdf_path`` at ``samples`` random states.
+
+    Args:
+        urdf_path: any URDF file (fixed root; see :func:`biomech.covariant.parse_urdf`).
+        samples: number of seeded random states (>= 1).
+        seed: seed of ``numpy.random.default_rng``.
+        mimic: passed to the engine's parser; Pinocchio reads mimic joints as independent.
+        gamma: include Gamma vs finite differences (4 n crba calls per sample).
+    """
+    if not isinstance(samples, int) or samples < 1:
+        raise InvalidInputError(f"samples must be a positive integer, got {samples!r}")
+    path = os.fspath(urdf_path)
+    chain = Chain.from_urdf(path, mimic=mimic)
+    try:
+        model = pin.buildModelFromUrdf(path)
+    except (RuntimeError, ValueError) as exc:
+        raise URDFError(f"Pinocchio could not read {path}: {exc}") from None
+    data = model.createData()
+    pin_names = list(model.names)[1:]
+    if chain.joint_names != pin_names:
+        raise URDFError(
+            f"{path}: joint order differs between the engine {chain.joint_names} and "
+            f"Pinocchio {pin_names}"
+        )
+    chain.g = np.array(model.gravity.linear)
+    links = [ln for ln in chain.link_names if model.existFrame(ln, pin.BODY)]
+    fids = [model.getFrameId(ln, pin.BODY) for ln in links]
+    ref = {
+        "placement": "data.oMf (all links)",
+        "jacobian": "getFrameJacobian LOCAL_WORLD_ALIGNED",
+        "adjoint": "getFrameClassicalAcceleration, a=0",
+        "M": "crba",
+        "C": "computeCoriolisMatrix",
+        "Gamma": "5-point differences of crba",
+        "g": "computeGeneralizedGravity",
+        "tau": "rnea",
+        "qdd": "aba",
+    }
+    errs = {k: QuantityError(k, ref[k], tol=FD_REL_TOL if k == "Gamma" else REL_TOL) for k in QUANTITIES}
+    if not gamma:
+        del errs["Gamma"]
+    rng = np.random.default_rng(seed)
+    LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for k in range(samples):
+        q, qd, qdd, Q = random_state(chain, rng)
+        qp = pinocchio_q(model, chain, q)
+        pin.forwardKinematics(model, data, qp, qd, np.zeros(chain.n))
+        pin.updateFramePlacements(model, data)
+        pin.computeJointJacobians(model, data, qp)
+        pl_ours, pl_ref, J_ours, J_ref, A_ours, A_ref = [], [], [], [], [], []
+        for ln, fid in zip(links, fids):
+            R, p = chain.frame_placement(q, ln)
+            pl_ours.append(np.concatenate([R.ravel(), p]))
+            oMf = data.oMf[fid]
+            pl_ref.append(np.concatenate([oMf.rotation.ravel(), oMf.translation]))
+            J_ours.append(chain.jacobian(q, ln))
+            J_ref.append(pin.getFrameJacobian(model, data, fid, LWA))
+            A_ours.append(chain.adjoint_vector(q, qd, ln))
+            acc = pin.getFrameClassicalAcceleration(model, data, fid, LWA)
+            A_ref.append(np.concatenate([acc.linear, acc.angular]))
+        errs["placement"].update(k, pl_ours, pl_ref, q, qd)
+        errs["jacobian"].update(k, J_ours, J_ref, q, qd)
+        errs["adjoint"].update(k, A_ours, A_ref, q, qd)
+        errs["M"].update(k, chain.metric(q), _sym(pin.crba(model, data, qp)), q, qd)
+        errs["C"].update(k, chain.coriolis(q, qd), pin.computeCoriolisMatrix(model, data, qp, qd), q, qd)
+        if gamma:
+            errs["Gamma"].update(k, chain.christoffel_first(q), fd_christoffel(model, data, chain, q), q, qd)
+        errs["g"].update(k, chain.gravity(q), pin.computeGeneralizedGravity(model, data, qp), q, qd)
+        errs["tau"].update(k, chain.inverse_dynamics(q, qd, qdd), pin.rnea(model, data, qp, qd, qdd), q, qd)
+        errs["qdd"].update(k, chain.forward_dynamics(q, qd, Q), pin.aba(model, data, qp, qd, Q), q, qd)
+    return CrosscheckReport(path, chain.n, samples, seed, list(errs.values()))
+
+
+def _resolve(target: str) -> str:
+    """A URDF path for a registered model name or a file path."""
+    if os.path.isfile(target):
+        return target
+    import biomech
+
+    return os.fspath(biomech.load(target).urdf_path)
+
+
+def _run(args: argparse.Namespace) -> int:
+    report = crosscheck(
+        _resolve(args.target), samples=args.samples, seed=args.seed,
+        mimic="independent" if args.mimic_independent else "error",
+    )
+    print(json.dumps(report.to_dict(), indent=2) if args.json else report.table())
+    return 0 if report.passed else 1
+
+
+def register(subparsers) -> None:
+    """Add ``biomech crosscheck MODEL|URDF [--samples N] [--seed S] [--json]``."""
+    p = subparsers.add_parser(
+        "crosscheck",
+        help="compare the covariant engine with Pinocchio on a model or URDF file",
+        description="Compare the covariant engine (eq. 1-15) with Pinocchio at seeded random "
+        "states; print max absolute/relative error per quantity; exit 1 above tolerance.",
+    )
+    p.add_argument("target", metavar="MODEL|URDF", help="a model name (biomech models) or a .urdf path")
+    p.add_argument("--samples", type=int, default=10, help="number of random states (default 10)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument(
+        "--mimic-independent", action="store_true",
+        help="give mimic joints their own coordinate (as Pinocchio does) instead of rejecting them",
+    )
+    p.set_defaults(func=_run)
