@@ -148,7 +148,7 @@ def fd_christoffel(model: pin.Model, data: pin.Data, chain: Chain, q: np.ndarray
 
 def crosscheck(
     urdf_path: str | os.PathLike, samples: int = 10, seed: int = 0, mimic: str = "error",
-    gamma: bool = True,
+    gamma: bool = True, tol: float | None = None,
 ) -> CrosscheckReport:
     """Compare the covariant engine with Pinocchio on ``urdf_path`` at ``samples`` random states.
 
@@ -158,6 +158,7 @@ def crosscheck(
         seed: seed of ``numpy.random.default_rng``.
         mimic: passed to the engine's parser; Pinocchio reads mimic joints as independent.
         gamma: include Gamma vs finite differences (4 n crba calls per sample).
+        tol: one relative tolerance for every quantity instead of REL_TOL / FD_REL_TOL.
     """
     if not isinstance(samples, int) or samples < 1:
         raise InvalidInputError(f"samples must be a positive integer, got {samples!r}")
@@ -188,7 +189,10 @@ def crosscheck(
         "tau": "rnea",
         "qdd": "aba",
     }
-    errs = {k: QuantityError(k, ref[k], tol=FD_REL_TOL if k == "Gamma" else REL_TOL) for k in QUANTITIES}
+    errs = {
+        k: QuantityError(k, ref[k], tol=tol if tol is not None else FD_REL_TOL if k == "Gamma" else REL_TOL)
+        for k in QUANTITIES
+    }
     if not gamma:
         del errs["Gamma"]
     rng = np.random.default_rng(seed)
@@ -206,7 +210,7 @@ def crosscheck(
             oMf = data.oMf[fid]
             pl_ref.append(np.concatenate([oMf.rotation.ravel(), oMf.translation]))
             J_ours.append(chain.jacobian(q, ln))
-            J_ref.append(pin.getFrameJacobian(model, data, fid, LWA))
+            J_ref.append(np.reshape(pin.getFrameJacobian(model, data, fid, LWA), (6, chain.n)))
             A_ours.append(chain.adjoint_vector(q, qd, ln))
             acc = pin.getFrameClassicalAcceleration(model, data, fid, LWA)
             A_ref.append(np.concatenate([acc.linear, acc.angular]))
@@ -235,7 +239,7 @@ def _resolve(target: str) -> str:
 def _run(args: argparse.Namespace) -> int:
     report = crosscheck(
         _resolve(args.target), samples=args.samples, seed=args.seed,
-        mimic="independent" if args.mimic_independent else "error",
+        mimic="independent" if args.mimic_independent else "error", tol=args.tol,
     )
     print(json.dumps(report.to_dict(), indent=2) if args.json else report.table())
     return 0 if report.passed else 1
@@ -253,6 +257,10 @@ def register(subparsers) -> None:
     p.add_argument("--samples", type=int, default=10, help="number of random states (default 10)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument(
+        "--tol", type=float, default=None,
+        help=f"relative tolerance for every quantity (default {REL_TOL:g}; Gamma vs finite differences {FD_REL_TOL:g})",
+    )
     p.add_argument(
         "--mimic-independent", action="store_true",
         help="give mimic joints their own coordinate (as Pinocchio does) instead of rejecting them",

@@ -20,6 +20,7 @@ from biomech.covariant.spatial import (
 )
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
+from biomech.errors import URDFError
 
 
 def gravity(data: ChainData, topo: Topology, pl: Placements, g: np.ndarray) -> np.ndarray:
@@ -101,4 +102,10 @@ def forward_dynamics(a: np.ndarray, Q: np.ndarray, bias: np.ndarray) -> np.ndarr
     Returns:
         (..., n) qdd, rad/s^2 or m/s^2.
     """
-    return np.linalg.solve(a, (Q - bias)[..., None])[..., 0]
+    try:
+        return np.linalg.solve(a, (Q - bias)[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        raise URDFError(
+            "the metric a(q) is singular, so eq. (14) has no solution: some joint moves no mass "
+            "or inertia (a massless leaf body); give the bodies mass"
+        ) from None

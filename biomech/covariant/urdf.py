@@ -283,6 +283,11 @@ def parse_urdf(source: str, mimic: str = "error") -> ChainData:
         )
 
     n = len(joint_names)
+    if n == 0:
+        raise UnsupportedFeatureError(
+            f"URDF {robot.get('name')!r} has no moving joint (revolute, continuous or prismatic); "
+            "the engine needs at least one coordinate"
+        )
     O0a = np.array(O0, dtype=float).reshape(n, 3)
     parent_a = np.array(parent, dtype=int)
     m = np.zeros(n)

@@ -1,0 +1,210 @@
+"""Dynamics of the covariant engine (eq. 9-15): identities, closed forms, random trees, Pinocchio."""
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import biomech
+from biomech.covariant import Chain
+from biomech.crosscheck import crosscheck, pinocchio_q, random_state
+from tests import tolerances as tol
+from tests.random_trees import random_tree_urdf
+from tests.tolerances import assert_close
+
+
+@pytest.fixture(scope="module", params=["torso_arm15", "random"])
+def chain(request):
+    if request.param == "random":
+        return Chain.from_urdf_string(random_tree_urdf(np.random.default_rng(21), 10))
+    return Chain.from_urdf(biomech.load(request.param).urdf_path)
+
+
+def _fd_metric(ch, q, h=1e-3):
+    """dM[g] = d a / d q^g by 5-point central differences of the engine's metric."""
+    out = []
+    for g in range(ch.n):
+        dq = np.zeros(ch.n)
+        dq[g] = h
+        out.append((ch.metric(q - 2 * dq) - 8 * ch.metric(q - dq) + 8 * ch.metric(q + dq) - ch.metric(q + 2 * dq)) / (12 * h))
+    return np.stack(out)
+
+
+def test_metric_is_eq10_sum_over_bodies(chain, rng):
+    """a_ab = sum_i m_i T_a(i).T_b(i) + Omega_a(i).J_i Omega_b(i), from the public T of eq. 8."""
+    d = chain.data
+    q = random_state(chain, rng)[0]
+    T = chain.mass_centre_T(q)
+    pl = chain._placements(q)
+    J = pl.R @ d.J_C @ np.swapaxes(pl.R, -1, -2)
+    W = chain.topo.S[:, :, None] * (1 - d.xi)[:, None] * pl.e[None]
+    a = np.einsum("i,iak,ibk->ab", d.m, T, T) + np.einsum("iak,ikl,ibl->ab", W, J, W)
+    assert_close(chain.metric(q), a, what="eq. 10")
+
+
+def test_metric_derivatives_and_christoffel(chain, rng):
+    """Analytic d a/dq vs finite differences; Gamma symmetric in its first two indices (eq. 11);
+    eq. 15: a Gamma2 = Gamma1."""
+    q = random_state(chain, rng)[0]
+    dM = chain.metric_derivatives(q)
+    assert_close(dM, _fd_metric(chain, q), rel=tol.FINITE_DIFF_REL, what="d a / d q")
+    G1 = chain.christoffel_first(q)
+    assert_close(G1, np.swapaxes(G1, 0, 1), what="Gamma symmetric")
+    G2 = chain.christoffel_second(q)
+    assert_close(np.einsum("cd,abc->abd", chain.metric(q), G2), G1, what="eq. 15")
+
+
+def test_mdot_equals_c_plus_ct(chain, rng):
+    """d a/dt = C + C^T, with d a/dt by central differences along qd."""
+    q, qd = random_state(chain, rng)[:2]
+    h = 1e-6
+    Mdot = (chain.metric(q + h * qd) - chain.metric(q - h * qd)) / (2 * h)
+    C = chain.coriolis(q, qd)
+    assert_close(C + C.T, Mdot, rel=tol.FINITE_DIFF_REL, what="M_dot")
+    # passivity: qd^T (M_dot - 2C) qd = 0
+    assert_close(2 * qd @ C @ qd, qd @ Mdot @ qd, rel=tol.FINITE_DIFF_REL, what="passivity")
+
+
+def test_eq9_terms_agree(chain, rng):
+    """Inverse dynamics (eq. 9) = a qdd + Gamma qd qd + g; C qd + g = ID(q, qd, 0); eq. 14 inverts it."""
+    q, qd, qdd, _ = random_state(chain, rng)
+    G1 = chain.christoffel_first(q)
+    Q = chain.inverse_dynamics(q, qd, qdd)
+    assert_close(Q, chain.metric(q) @ qdd + np.einsum("abc,a,b->c", G1, qd, qd) + chain.gravity(q), what="eq. 9")
+    assert_close(chain.coriolis(q, qd) @ qd + chain.gravity(q), chain.inverse_dynamics(q, qd, 0 * qd), what="C qd + g")
+    assert_close(chain.forward_dynamics(q, qd, Q), qdd, what="eq. 14")
+    # contravariant form: qdd + Gamma2 qd qd = a^-1 (Q - g)
+    lhs = qdd + np.einsum("abc,a,b->c", chain.christoffel_second(q), qd, qd)
+    assert_close(lhs, np.linalg.solve(chain.metric(q), Q - chain.gravity(q)), what="eq. 14 contravariant")
+
+
+def test_gravity_is_gradient_of_potential(chain, rng):
+    """g(q) = dV/dq with V = -sum m_i g . C_i (finite differences of the mass centres)."""
+    q = random_state(chain, rng)[0]
+    m = chain.data.m
+
+    def V(x):
+        return -np.einsum("i,ik,k->", m, chain.mass_centres(x), chain.g)
+
+    h = 1e-6
+    dV = [(V(q + h * e) - V(q - h * e)) / (2 * h) for e in np.eye(chain.n)]
+    assert_close(chain.gravity(q), dV, rel=tol.FINITE_DIFF_REL, what="g = dV/dq")
+
+
+def test_kinetic_energy_matches_pinocchio(chain, rng):
+    q, qd = random_state(chain, rng)[:2]
+    Ek = chain.kinetic_energy(q, qd)
+    assert_close(Ek, 0.5 * qd @ chain.metric(q) @ qd, what="eq. 10")
+    # T-vector form: sum_i 1/2 m v_Ci^2 + 1/2 w_i . J_i w_i
+    pl = chain._placements(q)
+    v = np.einsum("ibk,b->ik", chain.mass_centre_T(q), qd)
+    w = chain.angular_velocities(q, qd)
+    J = pl.R @ chain.data.J_C @ np.swapaxes(pl.R, -1, -2)
+    assert_close(Ek, 0.5 * (chain.data.m @ np.sum(v * v, 1) + np.einsum("ik,ikl,il->", w, J, w)), what="E_k")
+
+
+def test_generalized_forces_eq12_eq13(chain, rng):
+    """Eq. 12: Q = J^T (F, M) for a load at a point; eq. 13: Q^u_b = M_b . e_b."""
+    q = random_state(chain, rng)[0]
+    link = chain.link_names[-1]
+    point, F, M = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
+    J = chain.jacobian(q, link, point)
+    assert_close(chain.point_force(q, link, F, point, M), J.T @ np.concatenate([F, M]), what="eq. 12")
+    tau = rng.normal(size=chain.n)
+    e = chain._placements(q).e
+    vec = tau[:, None] * e
+    assert_close(chain.actuator_forces(q, vec, vec), tau, what="eq. 13")
+
+
+def test_batched_dynamics_equal_single_states(chain, rng):
+    states = [random_state(chain, rng) for _ in range(3)]
+    q, qd, qdd, Q = (np.stack(x) for x in zip(*states))
+    for fn, args in [
+        (chain.metric, (q,)), (chain.christoffel_first, (q,)), (chain.gravity, (q,)),
+        (chain.coriolis, (q, qd)), (chain.inverse_dynamics, (q, qd, qdd)),
+        (chain.forward_dynamics, (q, qd, Q)), (chain.christoffel_second, (q,)),
+    ]:
+        assert_close(fn(*args), np.stack([fn(*a) for a in zip(*args)]), what=fn.__name__)
+
+
+# ---------------------------------------------------------------- double pendulum closed form
+def _double_pendulum(m1, m2, l1, lc1, lc2, I1c, I2c):
+    """Planar double pendulum hanging along -z, hinges about +y (REFERENCES.md closed form)."""
+    def inertial(m, lc, Ic):
+        return (f'<inertial><mass value="{m}"/><origin xyz="0 0 {-lc}"/>'
+                f'<inertia ixx="{Ic}" iyy="{Ic}" izz="{Ic}" ixy="0" ixz="0" iyz="0"/></inertial>')
+    return f"""<robot name="dp"><link name="base"/>
+<joint name="theta1" type="continuous"><parent link="base"/><child link="l1"/><axis xyz="0 1 0"/></joint>
+<link name="l1">{inertial(m1, lc1, I1c)}</link>
+<joint name="theta2" type="continuous"><parent link="l1"/><child link="l2"/><origin xyz="0 0 {-l1}"/><axis xyz="0 1 0"/></joint>
+<link name="l2">{inertial(m2, lc2, I2c)}</link></robot>"""
+
+
+def test_double_pendulum_closed_form(rng):
+    m1, m2, l1, lc1, lc2, I1c, I2c = 1.3, 0.9, 0.7, 0.31, 0.42, 0.05, 0.03
+    ch = Chain.from_urdf_string(_double_pendulum(m1, m2, l1, lc1, lc2, I1c, I2c))
+    I1, I2, h, g = I1c + m1 * lc1**2, I2c + m2 * lc2**2, m2 * l1 * lc2, 9.81
+    for _ in range(4):
+        (t1, t2), qd = rng.uniform(-math.pi, math.pi, 2), rng.normal(size=2)
+        q = np.array([t1, t2])
+        c2, s2 = math.cos(t2), math.sin(t2)
+        M = [[I1 + I2 + m2 * l1**2 + 2 * h * c2, I2 + h * c2], [I2 + h * c2, I2]]
+        Cqd = [-h * s2 * (2 * qd[0] * qd[1] + qd[1] ** 2), h * s2 * qd[0] ** 2]
+        grav = [g * (m1 * lc1 + m2 * l1) * math.sin(t1) + g * m2 * lc2 * math.sin(t1 + t2),
+                g * m2 * lc2 * math.sin(t1 + t2)]
+        G = np.zeros((2, 2, 2))
+        G[0, 1, 0] = G[1, 0, 0] = G[1, 1, 0] = -h * s2
+        G[0, 0, 1] = h * s2
+        assert_close(ch.metric(q), M, rel=tol.SYMBOLIC_REL, what="M")
+        assert_close(ch.christoffel_first(q), G, rel=tol.SYMBOLIC_REL, what="Gamma")
+        assert_close(ch.coriolis(q, qd) @ qd, Cqd, rel=tol.SYMBOLIC_REL, what="C qd")
+        assert_close(ch.gravity(q), grav, rel=tol.SYMBOLIC_REL, what="g")
+
+
+def test_floating_root_as_three_prismatic_and_three_revolute(rng):
+    """A free body written as 3 prismatic + 3 revolute joints: translations carry the total mass,
+    and the engine agrees with Pinocchio on the same URDF."""
+    axes = ["1 0 0", "0 1 0", "0 0 1"]
+    joints, links = [], ['<link name="world"/>']
+    names = ["tx", "ty", "tz", "rz", "ry", "rx"]
+    for k, (name, kind) in enumerate(zip(names, ["prismatic"] * 3 + ["revolute"] * 3)):
+        parent = "world" if k == 0 else f"v{k - 1}"
+        child = f"v{k}" if k < 5 else "pelvis"
+        ax = axes[k] if k < 3 else axes[5 - k]
+        joints.append(f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+                      f'<axis xyz="{ax}"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>')
+        if k < 5:
+            links.append(f'<link name="v{k}"/>')
+    links.append('<link name="pelvis"><inertial><mass value="10"/><origin xyz="0.05 0.02 0.1" rpy="0.3 0.2 0.1"/>'
+                 '<inertia ixx="0.3" iyy="0.2" izz="0.25" ixy="0.01" ixz="0" iyz="0.02"/></inertial></link>')
+    text = "<robot name=\"free\">" + "".join(links + joints) + "</robot>"
+    ch = Chain.from_urdf_string(text)
+    model = pin.buildModelFromXML(text)
+    data = model.createData()
+    q, qd, qdd, _ = random_state(ch, rng)
+    assert_close(ch.metric(q)[:3, :3], 10 * np.eye(3), what="translational block")
+    assert_close(ch.inverse_dynamics(q, qd, qdd), pin.rnea(model, data, pinocchio_q(model, ch, q), qd, qdd), what="rnea")
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), n_joints=st.integers(1, 10))
+def test_random_trees_agree_with_pinocchio(tmp_path_factory, seed, n_joints):
+    """Property test: random axes, offsets, rpy, inertial frames, joint-type mix, branching."""
+    text = random_tree_urdf(np.random.default_rng(seed), n_joints)
+    path = tmp_path_factory.mktemp("tree") / "tree.urdf"
+    path.write_text(text)
+    report = crosscheck(path, samples=2, seed=seed % 1000)
+    for qe in report.quantities:
+        limit = tol.FINITE_DIFF_REL if qe.name == "Gamma" else tol.DYNAMICS_REL
+        assert qe.max_rel <= limit, report.table()
+
+
+def test_massless_leaf_makes_forward_dynamics_raise():
+    text = ('<robot name="x"><link name="a"/><link name="b"/><joint name="j" type="revolute">'
+            '<parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>')
+    ch = Chain.from_urdf_string(text)
+    with pytest.raises(biomech.errors.URDFError, match="metric a\\(q\\) is singular"):
+        ch.forward_dynamics([0.0], [0.0], [1.0])

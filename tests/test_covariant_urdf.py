@@ -1,0 +1,135 @@
+"""The engine's own URDF parser: chain data, joint order, merging of fixed joints, bad input."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import biomech
+from biomech.covariant import Chain, parse_urdf
+from biomech.covariant.urdf import rpy_matrix
+from biomech.errors import UnsupportedFeatureError, URDFError
+from tests.erd import ERD_URDFS
+from tests.random_trees import random_tree_urdf
+from tests.tolerances import assert_close
+
+ALL_URDFS = {**{k: str(v) for k, v in ERD_URDFS.items()},
+             **{m: str(biomech.load(m).urdf_path) for m in biomech.models.names()}}
+
+
+@pytest.mark.parametrize("name", sorted(ALL_URDFS))
+def test_joint_order_and_mass_match_pinocchio(name):
+    path = ALL_URDFS[name]
+    data = parse_urdf(path, mimic="independent")
+    model = pin.buildModelFromUrdf(path)
+    assert list(data.joint_names) == list(model.names)[1:]
+    # parents in the same tree order
+    assert [int(k) + 1 for k in data.parent] == [model.parents[j] for j in range(1, model.njoints)]
+    # mass carried by moving bodies (fixed children merged) equals Pinocchio's body masses
+    assert_close(data.m, [model.inertias[j].mass for j in range(1, model.njoints)], what="masses")
+    assert_close(np.linalg.norm(data.e, axis=1), np.ones(data.n), what="unit axes")
+
+
+def test_rpy_matches_pinocchio():
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        rpy = rng.uniform(-np.pi, np.pi, 3)
+        assert_close(rpy_matrix(rpy), pin.rpy.rpyToMatrix(*rpy), what="rpy")
+
+
+def test_continuous_joint_takes_one_angle():
+    rng = np.random.default_rng(4)
+    text = random_tree_urdf(rng, 4, types=("continuous",))
+    ch = Chain.from_urdf_string(text)
+    model = pin.buildModelFromXML(text)
+    assert ch.n == 4 and model.nq == 8 and model.nv == 4
+    assert ch.data.continuous.all()
+
+
+def test_fixed_joints_are_merged_into_their_parent():
+    rng = np.random.default_rng(5)
+    text = random_tree_urdf(rng, 8, types=("revolute", "fixed"))
+    data = parse_urdf(text)
+    n_fixed = text.count('type="fixed"')
+    assert data.n == 8 - n_fixed
+    assert len(data.link_body) == 9  # every link keeps a placement
+    total = sum(float(s.split('"')[0]) for s in text.split('<mass value="')[1:])
+    assert_close(data.m.sum() + 0.0, total - _root_mass(data, text), what="merged mass")
+
+
+def _root_mass(data, text):
+    """Mass welded to the root link (not carried by moving bodies)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(text)
+    total = 0.0
+    for link in root.findall("link"):
+        if data.link_body[link.get("name")] < 0 and link.find("inertial") is not None:
+            total += float(link.find("inertial/mass").get("value"))
+    return total
+
+
+BASE = '<robot name="bad"><link name="a"/><link name="b"/>{joints}</robot>'
+
+
+def _joint(name="j", jtype="revolute", parent="a", child="b", extra=""):
+    return (f'<joint name="{name}" type="{jtype}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<axis xyz="0 0 1"/>{extra}</joint>')
+
+
+@pytest.mark.parametrize("jtype", ["planar", "floating", "ball"])
+def test_unsupported_joint_types_name_the_joint(jtype):
+    with pytest.raises(UnsupportedFeatureError, match=f"joint 'hip' has type '{jtype}'.*supports revolute"):
+        parse_urdf(BASE.format(joints=_joint("hip", jtype)))
+
+
+def test_mimic_joint_is_rejected_naming_it():
+    text = ('<robot name="m"><link name="a"/><link name="b"/><link name="c"/>'
+            + _joint("j1", child="b")
+            + _joint("j2", parent="b", child="c", extra='<mimic joint="j1" multiplier="2"/>')
+            + "</robot>")
+    with pytest.raises(UnsupportedFeatureError, match="joint 'j2' mimics joint 'j1'"):
+        parse_urdf(text)
+    assert parse_urdf(text, mimic="independent").joint_names == ("j1", "j2")
+    with pytest.raises(UnsupportedFeatureError, match="valid: 'error', 'independent'"):
+        parse_urdf(text, mimic="follow")
+
+
+def test_panda_mimic_finger_is_rejected_by_default():
+    with pytest.raises(UnsupportedFeatureError, match="panda_finger_joint2"):
+        Chain.from_urdf(ERD_URDFS["panda"])
+
+
+def test_loop_is_rejected_naming_the_joint():
+    text = ('<robot name="loop"><link name="a"/><link name="b"/><link name="c"/>'
+            + _joint("j1", child="b") + _joint("j2", child="c") + _joint("j3", parent="b", child="c")
+            + "</robot>")
+    with pytest.raises(UnsupportedFeatureError, match="joint 'j3' closes a kinematic loop.*'c'"):
+        parse_urdf(text)
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        (BASE.format(joints=_joint(child="zz")), "joint 'j': child link 'zz' is not a <link>"),
+        (BASE.format(joints=""), "2 root links"),
+        ('<robot name="x"><link name="a"/><link name="a"/></robot>', "link 'a' is defined twice"),
+        ('<robt/>', "expected <robot>"),
+        ('<robot><link name="a"', "not well-formed"),
+        (BASE.format(joints=_joint().replace('xyz="0 0 1"', 'xyz="0 0 0"')), "axis .* zero length"),
+        (BASE.format(joints=_joint(extra='<origin xyz="0 1"/>')), "xyz='0 1' must be three"),
+    ],
+)
+def test_malformed_urdf(text, match):
+    with pytest.raises(URDFError, match=match):
+        parse_urdf(text)
+
+
+def test_missing_file():
+    with pytest.raises(URDFError, match="does not exist"):
+        Chain.from_urdf("/nonexistent/robot.urdf")
+
+
+def test_no_moving_joint_is_rejected():
+    text = BASE.format(joints=_joint(jtype="fixed"))
+    with pytest.raises(UnsupportedFeatureError, match="has no moving joint"):
+        parse_urdf(text)

@@ -1,0 +1,77 @@
+"""The cross-check layer: every project model and the example-robot-data URDFs of issue 3 agree
+with Pinocchio on every quantity; the report and the command line."""
+
+import json
+
+import numpy as np
+import pytest
+
+import biomech
+from biomech.cli import main
+from biomech.crosscheck import QUANTITIES, crosscheck
+from tests import tolerances as tol
+from tests.erd import ERD_URDFS
+
+
+def _assert_report(report):
+    assert [qe.name for qe in report.quantities] == list(QUANTITIES)
+    for qe in report.quantities:
+        # Gamma is compared with 5-point differences of crba (truncation ~h^4 = 1e-12)
+        assert qe.max_rel <= tol.DYNAMICS_REL, report.table()
+        assert 0 <= qe.worst_sample < report.samples and len(qe.worst_q) == report.n
+    assert report.passed
+
+
+@pytest.mark.parametrize("name", biomech.models.names())
+def test_every_project_model_agrees_with_pinocchio(name):
+    _assert_report(crosscheck(biomech.load(name).urdf_path, samples=10, seed=1))
+
+
+@pytest.mark.parametrize("name", sorted(ERD_URDFS))
+def test_example_robot_data_agrees_with_pinocchio(name):
+    # panda's second finger mimics the first: read as an independent joint, like Pinocchio
+    mimic = "independent" if name == "panda" else "error"
+    _assert_report(crosscheck(ERD_URDFS[name], samples=10, seed=2, mimic=mimic))
+
+
+def test_report_records_the_worst_state():
+    report = crosscheck(biomech.load("leg2").urdf_path, samples=3, seed=5)
+    d = report.to_dict()
+    assert d["passed"] is True and d["n"] == 2
+    qe = report["M"]
+    assert len(qe.worst_q) == 2 and len(qe.worst_qd) == 2
+    with pytest.raises(KeyError, match="no quantity 'mass'"):
+        report["mass"]
+
+
+def test_cli_table_json_and_exit_codes(capsys):
+    assert main(["crosscheck", "writer5", "--samples", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "crosscheck" in out and "PASSED" in out and "computeCoriolisMatrix" in out
+    assert main(["crosscheck", str(biomech.load("arm7").urdf_path), "--samples", "2", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["passed"] and {q["name"] for q in d["quantities"]} == set(QUANTITIES)
+    # a tolerance no floating-point result can meet: the command must fail with exit code 1
+    assert main(["crosscheck", "arm7", "--samples", "2", "--tol", "1e-30"]) == 1
+    assert "FAILED" in capsys.readouterr().out
+
+
+def test_cli_bad_input(capsys):
+    assert main(["crosscheck", "no_such_model"]) == 2
+    assert "unknown model 'no_such_model'" in capsys.readouterr().err
+    assert main(["crosscheck", str(ERD_URDFS["panda"])]) == 2
+    assert "panda_finger_joint2" in capsys.readouterr().err
+    assert main(["crosscheck", str(ERD_URDFS["panda"]), "--mimic-independent", "--samples", "1"]) == 0
+    with pytest.raises(biomech.errors.InvalidInputError, match="samples must be a positive integer"):
+        crosscheck(ERD_URDFS["ur5"], samples=0)
+
+
+def test_random_states_respect_limits():
+    from biomech.covariant import Chain
+    from biomech.crosscheck import random_state
+
+    ch = Chain.from_urdf(biomech.load("torso_arm15").urdf_path)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        q = random_state(ch, rng)[0]
+        assert np.all(q >= ch.data.lower) and np.all(q <= ch.data.upper)
