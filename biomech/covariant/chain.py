@@ -10,7 +10,6 @@ from biomech.covariant import christoffel as _chr
 from biomech.covariant import dynamics as _dyn
 from biomech.covariant import kinematics as _kin
 from biomech.covariant import metric as _met
-from biomech.covariant.rodrigues import skew
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData, parse_urdf
 from biomech.errors import InvalidInputError, UnknownFrameError
@@ -29,10 +28,8 @@ class Chain:
 
     def __init__(self, data: ChainData, gravity: np.ndarray = GRAVITY):
         self.data = data
-        self.topo = Topology.from_parent(data.parent)
+        self.topo = Topology.from_data(data)
         self.g = np.asarray(gravity, dtype=float)
-        K = skew((1.0 - data.xi)[:, None] * data.e)
-        self._K, self._K2 = K, K @ K
         self._masks = _chr.derivative_masks(self.topo)
 
     @classmethod
@@ -74,7 +71,7 @@ class Chain:
         return x
 
     def _placements(self, q) -> _kin.Placements:
-        return _kin.placements(self.data, self.topo, self._K, self._K2, self._vec(q, "q"))
+        return _kin.placements(self.topo, self._vec(q, "q"))
 
     def _link(self, link: str) -> tuple[int, np.ndarray, np.ndarray]:
         if link not in self.data.link_body:

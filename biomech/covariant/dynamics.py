@@ -12,12 +12,7 @@ import numpy as np
 
 from biomech.covariant.kinematics import Placements, point_T
 from biomech.covariant.rodrigues import cross
-from biomech.covariant.spatial import (
-    body_inertias,
-    force_cross,
-    motion_cross,
-    motion_vectors,
-)
+from biomech.covariant.spatial import gravity_twist, twists
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 from biomech.errors import URDFError
@@ -73,24 +68,27 @@ def inverse_dynamics(
 ) -> np.ndarray:
     """Eq. (9) solved for the generalized force: Q = a qdd + Gamma_{ab,c} qd^a qd^b + g(q).
 
-    The left side of eq. (9) is d'Alembert's sum over bodies of the inertia forces projected on
-    T_c(i) and Omega_c(i) (eq. 12); it is evaluated here without forming a or Gamma, with the
-    motion vectors S_b of :mod:`spatial` (body velocities V_i = sum_{b<=i} S_b qd^b, accelerations
-    sum_{b<=i} (S_b qdd^b + (V_b x S_b) qd^b), inertia forces I_i A_i + V_i x* I_i V_i, projected
-    on S_c summed over the subtree of c). O(n^2) per state; tests check it against
-    ``a @ qdd + einsum(Gamma, qd, qd)`` and Pinocchio's rnea.
+    The left side of eq. (9) is d'Alembert's sum of the inertia forces of all mass elements
+    projected on T_c (eq. 12): a point r of body i has the acceleration
+    r_dd = (A_i + V_i V_i) r, with V_i = sum_{b<=i} S_b qd^b and
+    A_i = sum_{b<=i} (S_b qdd^b + [V_b, S_b] qd^b) (twists S of :mod:`spatial`; V V r is the
+    adjoint-vector part of eq. 2). Hence Q_c = sum_{i>=c} <S_c, (A_i + V_i V_i - G) P_i> with P_i the
+    pseudo-inertia and G the gravity matrix. Evaluated without forming a or Gamma, O(n^2) per
+    state; tests check it against ``a @ qdd + einsum(Gamma, qd, qd) + g`` and Pinocchio's rnea.
 
     Returns:
         (..., n) Q, N m (revolute) or N (prismatic).
     """
-    S = motion_vectors(data, pl)
-    I = body_inertias(data, pl)
-    V = topo.S @ (S * qd[..., None])
-    Sd = motion_cross(V, S)
-    A = topo.S @ (S * qdd[..., None] + Sd * qd[..., None]) - np.concatenate([np.zeros(3), g])
-    IV = np.einsum("...ikl,...il->...ik", I, V)
-    f = np.einsum("...ikl,...il->...ik", I, A) + force_cross(V, IV)
-    return np.einsum("...bk,...bk->...b", S, topo.S.T @ f)
+    n = data.n
+    S = twists(data, pl)
+    Sf = S.reshape(S.shape[:-3] + (n, 16))
+    V = (topo.S @ (Sf * qd[..., None])).reshape(S.shape)
+    Sd = V @ S - S @ V  # [V_b, S_b]
+    A = topo.S @ (Sf * qdd[..., None] + Sd.reshape(Sf.shape) * qd[..., None])
+    acc = A.reshape(S.shape) + V @ V - gravity_twist(g)
+    P = pl.X @ topo.pseudo_inertia @ np.swapaxes(pl.X, -1, -2)
+    F = topo.S.T @ (acc @ P).reshape(Sf.shape)
+    return np.einsum("...bk,...bk->...b", Sf, F)
 
 
 def forward_dynamics(a: np.ndarray, Q: np.ndarray, bias: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biomech.covariant.rodrigues import cross, rodrigues_from_skew
+from biomech.covariant.rodrigues import cross
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
@@ -21,44 +21,40 @@ class Placements:
     """Placements of all bodies at one configuration (root frame).
 
     Attributes:
-        R: (..., n, 3, 3) orientation of body i's local frame, prod_{j<=i} [A_{j-1,j}] (eq. 3).
-        O: (..., n, 3) joint point O_i (origin of body i's local frame), m.
+        X: (..., n, 4, 4) homogeneous matrix of body i's local frame, [[R_i, O_i], [0, 1]].
+        R: (..., n, 3, 3) orientation prod_{j<=i} [A_{j-1,j}] of eq. (3)-(4) (view of X).
+        O: (..., n, 3) joint point O_i, origin of body i's local frame, m (view of X).
         e: (..., n, 3) joint axes e_i in the root frame.
         c: (..., n, 3) mass centres C_i, m (eq. 3 with the point of interest at C_i).
     """
 
+    X: np.ndarray
     R: np.ndarray
     O: np.ndarray
     e: np.ndarray
     c: np.ndarray
 
 
-def placements(data: ChainData, topo: Topology, K: np.ndarray, K2: np.ndarray, q: np.ndarray):
+def placements(topo: Topology, q: np.ndarray) -> Placements:
     """Eq. (3): r = sum_i (prod_{j<=i} [A_{j-1,j}]) (rho_ii + xi_i q^i e_i), for every body.
 
-    The products of Rodrigues matrices (eq. 4) along each root-to-body path are formed by
-    log-depth pointer jumping over homogeneous 4x4 matrices, so that a tree costs
-    ceil(log2(depth)) batched matrix products instead of a loop over bodies.
+    Each body's matrix relative to its parent, [[A(q^i), rho_ii + xi_i q^i e_i], [0, 1]] with A the
+    Rodrigues matrix of eq. (4), is one product of (1, sin q, 1 - cos q, q) with constant arrays;
+    the products along each root-to-body path are formed by log-depth pointer jumping, so that a
+    tree costs ceil(log2(depth)) batched matrix products instead of a loop over bodies.
 
     Args:
-        K, K2: (n, 3, 3) [e^d] and [e^d]^2 of eq. (5) (zero for prismatic joints).
         q: (..., n) joint coordinates, rad or m.
-    Returns:
-        :class:`Placements`.
     """
-    n = data.n
-    X = np.zeros(q.shape[:-1] + (n + 1, 4, 4))
-    X[..., 3, 3] = 1.0
-    X[..., n, :3, :3] = np.eye(3)
-    X[..., :n, :3, :3] = rodrigues_from_skew(K, K2, q)
-    X[..., :n, :3, 3] = data.rho_ii + (data.xi * q)[..., None] * data.e
+    n = q.shape[-1]
+    qp = np.concatenate([q, np.zeros(q.shape[:-1] + (1,))], axis=-1)
+    coef = np.stack([np.ones_like(qp), np.sin(qp), 1.0 - np.cos(qp), qp], axis=-1)
+    X = (coef[..., None, :] @ topo.basis).reshape(qp.shape + (4, 4))
     for P in topo.jumps:
         X = X[..., P, :, :] @ X
-    R = X[..., :n, :3, :3]
-    O = X[..., :n, :3, 3]
-    e = np.einsum("...ikl,il->...ik", R, data.e)
-    c = O + np.einsum("...ikl,il->...ik", R, data.rho)
-    return Placements(R, O, e, c)
+    X = X[..., :n, :, :]
+    ec = X @ topo.body_vectors
+    return Placements(X, X[..., :3, :3], X[..., :3, 3], ec[..., :3, 0], ec[..., :3, 1])
 
 
 def angular_velocities(data: ChainData, topo: Topology, pl: Placements, qd: np.ndarray):

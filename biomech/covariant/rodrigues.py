@@ -44,17 +44,5 @@ def rodrigues(e: np.ndarray, q: np.ndarray) -> np.ndarray:
         (..., 3, 3) rotation matrices.
     """
     K = skew(e)
-    return rodrigues_from_skew(K, K @ K, q)
-
-
-def rodrigues_from_skew(K: np.ndarray, K2: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Eq. (4) with the constant matrices [e^d] (= K) and [e^d]^2 (= K2) precomputed.
-
-    Args:
-        K, K2: (n, 3, 3); a zero K gives the identity (prismatic joint).
-        q: (..., n) angles, rad.
-    Returns:
-        (..., n, 3, 3).
-    """
     q = np.asarray(q, dtype=float)[..., None, None]
-    return np.eye(3) + K2 * (1.0 - np.cos(q)) + K * np.sin(q)
+    return np.eye(3) + (K @ K) * (1.0 - np.cos(q)) + K * np.sin(q)

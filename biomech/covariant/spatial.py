@@ -1,10 +1,23 @@
-"""Plücker (6-D) form of the paper's per-joint vectors, used to sum eq. (10)-(11) over subtrees.
+"""4x4 (homogeneous) form of the paper's per-joint vectors and body inertias, used to sum
+eq. (9)-(12) over subtrees with a few batched matrix products.
 
-A joint's motion vector in the root frame, taken at the root origin, is
-S_b = (Omega_b, T_b(origin)) = (xibar_b e_b, xibar_b O_b x e_b + xi_b e_b): the pair
-(Omega_b, T_b) of eq. (6)-(8) for the point of body b that passes through the root origin. A body's
-inertia about the root origin collects m_i, C_i and J_Ci; the subtree (composite) sum
-Ic_k = sum_{i >= k} I_i turns the sums over descendants of eq. (10)-(12) into one product.
+Twist of joint b. A unit rate of joint b moves every point r of the bodies below it with the
+velocity T_b(r) = xibar_b e_b x (r - O_b) + xi_b e_b (eq. 8) and the angular velocity
+Omega_b = xibar_b e_b (eq. 6). In homogeneous coordinates this is r_dot = S_b r with
+
+    S_b = [[xibar_b [e_b^d], xibar_b O_b x e_b + xi_b e_b], [0, 0]]    (4 x 4),
+
+[e^d] the matrix of eq. (5). The product of two unit motions is their commutator,
+[S_g, S_a] = S_g S_a - S_a S_g, the rate of change of S_a when joint g (above a) moves.
+
+Pseudo-inertia of body i: P_i = int [r; 1][r; 1]^T dm (4 x 4) collects m_i, C_i and J_Ci; it
+moves with the body as P_i = X_i P_i^loc X_i^T. The kinetic energy of eq. (10) is
+E_k = 1/2 sum_i tr(V_i P_i V_i^T) with V_i = sum_{b<=i} S_b qd^b, so that
+
+    a_ab = sum_{i >= a, b} tr(S_a P_i S_b^T) = <S_a, S_b Pc_k>,   Pc_k = sum_{i >= k} P_i,
+
+with k the deeper of a and b (a_ab = 0 for a and b on different branches) and <A, B> =
+sum_kl A_kl B_kl.
 """
 
 from __future__ import annotations
@@ -12,60 +25,34 @@ from __future__ import annotations
 import numpy as np
 
 from biomech.covariant.kinematics import Placements
-from biomech.covariant.rodrigues import cross, skew
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
-
-def motion_vectors(data: ChainData, pl: Placements) -> np.ndarray:
-    """S_b = (xibar_b e_b, xibar_b O_b x e_b + xi_b e_b), shape (..., n, 6)."""
-    xib = (1.0 - data.xi)[:, None]
-    return np.concatenate(
-        [xib * pl.e, xib * cross(pl.O, pl.e) + data.xi[:, None] * pl.e], axis=-1
-    )
+#: Levi-Civita symbol: [e^d]_kl = -EPS[k, l, j] e_j (eq. 5)
+EPS = np.zeros((3, 3, 3))
+EPS[0, 1, 2] = EPS[1, 2, 0] = EPS[2, 0, 1] = 1.0
+EPS[0, 2, 1] = EPS[2, 1, 0] = EPS[1, 0, 2] = -1.0
 
 
-def motion_cross_matrix(S: np.ndarray) -> np.ndarray:
-    """Matrix of S x (.) for motion vectors S = (w, v): [[w^, 0], [v^, w^]], shape (..., 6, 6)."""
-    X = np.zeros(S.shape[:-1] + (6, 6))
-    W = skew(S[..., :3])
-    X[..., :3, :3] = W
-    X[..., 3:, 3:] = W
-    X[..., 3:, :3] = skew(S[..., 3:])
-    return X
+def twists(data: ChainData, pl: Placements) -> np.ndarray:
+    """Joint twists S_b in the root frame (see module docstring), shape (..., n, 4, 4)."""
+    xib = (1.0 - data.xi)[:, None, None]
+    W = xib * np.einsum("klj,...nj->...nkl", -EPS, pl.e)  # xibar [e^d]
+    S = np.zeros(pl.X.shape)
+    S[..., :3, :3] = W
+    S[..., :3, 3] = data.xi[:, None] * pl.e - (W @ pl.O[..., None])[..., 0]
+    return S
 
 
-def motion_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b for motion vectors a = (w1, v1), b = (w2, v2): (w1 x w2, w1 x v2 + v1 x w2)."""
-    w1, v1, w2, v2 = a[..., :3], a[..., 3:], b[..., :3], b[..., 3:]
-    return np.concatenate([cross(w1, w2), cross(w1, v2) + cross(v1, w2)], axis=-1)
+def composite_pseudo_inertias(topo: Topology, pl: Placements) -> np.ndarray:
+    """Pc_k = sum_{i >= k} X_i P_i^loc X_i^T: body k and all its descendants, (..., n, 4, 4)."""
+    P = pl.X @ topo.pseudo_inertia @ np.swapaxes(pl.X, -1, -2)
+    shape = P.shape
+    return (topo.S.T @ P.reshape(shape[:-2] + (16,))).reshape(shape)
 
 
-def force_cross(a: np.ndarray, f: np.ndarray) -> np.ndarray:
-    """a x* f for a motion a = (w, v) and a force f = (n, f): (w x n + v x f, w x f)."""
-    w, v, n_, f_ = a[..., :3], a[..., 3:], f[..., :3], f[..., 3:]
-    return np.concatenate([cross(w, n_) + cross(v, f_), cross(w, f_)], axis=-1)
-
-
-def body_inertias(data: ChainData, pl: Placements) -> np.ndarray:
-    """Inertia of each body about the root origin in the root frame, shape (..., n, 6, 6).
-
-    [[J_i + m_i (|c|^2 1 - c c^T), m_i c^], [-m_i c^, m_i 1]] with J_i = R_i J_Ci R_i^T (the central
-    inertia of eq. 10 turned into the root frame) and c = C_i; it maps (omega, v at the origin) to
-    (moment of momentum about the origin, momentum).
-    """
-    m = data.m[:, None, None]
-    c = pl.c
-    I = np.zeros(c.shape[:-1] + (6, 6))
-    mcx = m * skew(c)
-    I[..., :3, :3] = pl.R @ data.J_C @ np.swapaxes(pl.R, -1, -2) - mcx @ skew(c)
-    I[..., :3, 3:] = mcx
-    I[..., 3:, :3] = -mcx
-    I[..., 3:, 3:] = m * np.eye(3)
-    return I
-
-
-def composite_inertias(topo: Topology, I: np.ndarray) -> np.ndarray:
-    """Ic_k = sum_{i >= k} I_i (body k and all its descendants), shape (..., n, 6, 6)."""
-    shape = I.shape
-    return (topo.S.T @ I.reshape(shape[:-2] + (36,))).reshape(shape)
+def gravity_twist(g: np.ndarray) -> np.ndarray:
+    """G = [[0, g], [0, 0]]: G [r; 1] = [g; 0], the acceleration of gravity as a 4x4 matrix."""
+    G = np.zeros((4, 4))
+    G[:3, 3] = g
+    return G
