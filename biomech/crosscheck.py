@@ -3,7 +3,7 @@
 At seeded random states both engines compute, from the same file read by two parsers:
 frame placements and Jacobians of every link, the adjoint vector of eq. (2), the metric a (eq. 10)
 vs ``crba``, C(q, qd) vs ``computeCoriolisMatrix``, Gamma_{ab,c} (eq. 11) vs central finite
-differences of ``crba``, g(q) vs ``computeGeneralizedGravity``, the inverse dynamics of eq. (9)
+differences of ``crba`` and vs ``computeCoriolisMatrix`` at unit velocities, g(q) vs ``computeGeneralizedGravity``, the inverse dynamics of eq. (9)
 vs ``rnea`` and the forward dynamics of eq. (14) vs ``aba``. The report gives, per quantity, the
 largest absolute and relative error over the samples and the state where it was worst.
 
@@ -34,7 +34,7 @@ FD_STEP = 1e-3
 #: scale below which errors count as absolute (same as tests' DYNAMICS_ABS / DYNAMICS_REL)
 FLOOR = 0.1
 
-QUANTITIES = ("placement", "jacobian", "adjoint", "M", "C", "Gamma", "g", "tau", "qdd")
+QUANTITIES = ("placement", "jacobian", "adjoint", "M", "C", "Gamma", "Gamma_C", "g", "tau", "qdd")
 
 
 @dataclass
@@ -94,12 +94,12 @@ class CrosscheckReport:
     def table(self) -> str:
         lines = [
             f"crosscheck {self.source}: n = {self.n}, {self.samples} samples, seed {self.seed}",
-            f"{'quantity':<10} {'vs pinocchio':<34} {'max abs':>10} {'max rel':>10} {'tol':>8} "
+            f"{'quantity':<10} {'vs pinocchio':<37} {'max abs':>10} {'max rel':>10} {'tol':>8} "
             f"{'worst':>5}  ok",
         ]
         for qe in self.quantities:
             lines.append(
-                f"{qe.name:<10} {qe.reference:<34} {qe.max_abs:10.2e} {qe.max_rel:10.2e} "
+                f"{qe.name:<10} {qe.reference:<37} {qe.max_abs:10.2e} {qe.max_rel:10.2e} "
                 f"{qe.tol:8.0e} {qe.worst_sample:5d}  {'yes' if qe.passed else 'NO'}"
             )
         lines.append("PASSED" if self.passed else "FAILED: some quantity above tolerance")
@@ -146,6 +146,13 @@ def fd_christoffel(model: pin.Model, data: pin.Data, chain: Chain, q: np.ndarray
     return 0.5 * (dM + np.einsum("bca->abc", dM) - np.einsum("cab->abc", dM))
 
 
+def coriolis_christoffel(model: pin.Model, data: pin.Data, chain: Chain, qp: np.ndarray) -> np.ndarray:
+    """Gamma_{ab,c} from Pinocchio exactly: C(q, qd) is linear in qd, C[c, a] = sum_b Gamma_{ab,c} qd^b,
+    so Gamma[a, b, c] = computeCoriolisMatrix(q, e_b)[c, a] (e_b the b-th unit velocity)."""
+    E = np.eye(chain.n)
+    return np.stack([pin.computeCoriolisMatrix(model, data, qp, E[b]).T for b in range(chain.n)], axis=1)
+
+
 def crosscheck(
     urdf_path: str | os.PathLike, samples: int = 10, seed: int = 0, mimic: str = "error",
     gamma: bool = True, tol: float | None = None,
@@ -157,7 +164,7 @@ def crosscheck(
         samples: number of seeded random states (>= 1).
         seed: seed of ``numpy.random.default_rng``.
         mimic: passed to the engine's parser; Pinocchio reads mimic joints as independent.
-        gamma: include Gamma vs finite differences (4 n crba calls per sample).
+        gamma: include Gamma (4 n crba and n computeCoriolisMatrix calls per sample).
         tol: one relative tolerance for every quantity instead of REL_TOL / FD_REL_TOL.
     """
     if not isinstance(samples, int) or samples < 1:
@@ -185,6 +192,7 @@ def crosscheck(
         "M": "crba",
         "C": "computeCoriolisMatrix",
         "Gamma": "5-point differences of crba",
+        "Gamma_C": "computeCoriolisMatrix(q, e_b)[c, a]",
         "g": "computeGeneralizedGravity",
         "tau": "rnea",
         "qdd": "aba",
@@ -194,7 +202,7 @@ def crosscheck(
         for k in QUANTITIES
     }
     if not gamma:
-        del errs["Gamma"]
+        del errs["Gamma"], errs["Gamma_C"]
     rng = np.random.default_rng(seed)
     LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     for k in range(samples):
@@ -220,7 +228,9 @@ def crosscheck(
         errs["M"].update(k, chain.metric(q), _sym(pin.crba(model, data, qp)), q, qd)
         errs["C"].update(k, chain.coriolis(q, qd), pin.computeCoriolisMatrix(model, data, qp, qd), q, qd)
         if gamma:
-            errs["Gamma"].update(k, chain.christoffel_first(q), fd_christoffel(model, data, chain, q), q, qd)
+            G1 = chain.christoffel_first(q)
+            errs["Gamma"].update(k, G1, fd_christoffel(model, data, chain, q), q, qd)
+            errs["Gamma_C"].update(k, G1, coriolis_christoffel(model, data, chain, qp), q, qd)
         errs["g"].update(k, chain.gravity(q), pin.computeGeneralizedGravity(model, data, qp), q, qd)
         errs["tau"].update(k, chain.inverse_dynamics(q, qd, qdd), pin.rnea(model, data, qp, qd, qdd), q, qd)
         errs["qdd"].update(k, chain.forward_dynamics(q, qd, Q), pin.aba(model, data, qp, qd, Q), q, qd)
