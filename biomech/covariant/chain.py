@@ -66,7 +66,7 @@ class Chain:
         x = np.asarray(x, dtype=float)
         if x.ndim < 1 or x.shape[-1] != self.n:
             raise InvalidInputError(f"{what} must have shape (n,) or (N, n) with n = {self.n}; got {x.shape}")
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x.sum()) and not np.all(np.isfinite(x)):
             raise InvalidInputError(f"{what} has non-finite entries")
         return x
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from biomech.covariant.kinematics import Placements
-from biomech.covariant.spatial import composite_pseudo_inertias, twists
+from biomech.covariant.spatial import pseudo_inertias, subtree_sums, twists
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
@@ -39,16 +39,21 @@ def metric_derivatives(
 ) -> np.ndarray:
     """d a_ab / d q^g of the metric of eq. (10), analytically; dM[..., g, a, b], (..., n, n, n)."""
     n = data.n
-    S = twists(data, pl)
-    Pc = composite_pseudo_inertias(topo, pl)
-    SS = S[..., :, None, :, :] @ S[..., None, :, :, :]  # S_g S_a
-    Z = (SS - np.swapaxes(SS, -3, -4)).reshape(S.shape[:-3] + (n, n, 16))  # [S_g, S_a]
-    W = S[..., None, :, :, :] @ Pc[..., :, None, :, :]  # W[h, b] = S_b Pc_h
-    Wf = W.reshape(S.shape[:-3] + (n, n, 16))
-    G1 = np.take(Wf.reshape(S.shape[:-3] + (n * n, 16)), topo.deeper_flat, axis=-2)
-    G1 = G1.reshape(S.shape[:-3] + (n, n, 16))  # S_b Pc_{h(g,b)}
+    S = twists(pl)  # (..., n, 3, 4)
+    Pc = subtree_sums(topo, pseudo_inertias(topo, pl))
+    lead = S.shape[:-3]
+    # S_g S_a for all pairs as one product: rows (g, k), columns (a, m)
+    SS = (S[..., :3].reshape(lead + (3 * n, 3)) @ np.swapaxes(S, -3, -2).reshape(lead + (3, 4 * n)))
+    SS = SS.reshape(lead + (n, 3, n, 4))
+    Z = np.swapaxes(SS - np.swapaxes(SS, -4, -2), -3, -2).reshape(lead + (n, n, 12))  # [S_g, S_a]
+    # S_b Pc_h for all pairs: rows (b, k), columns (h, m), reordered to (h, b, (k, m))
+    W = (S.reshape(lead + (3 * n, 4)) @ np.swapaxes(Pc, -3, -2).reshape(lead + (4, 4 * n)))
+    nd = len(lead)
+    W = W.reshape(lead + (n, 3, n, 4)).transpose(tuple(range(nd)) + (nd + 2, nd, nd + 1, nd + 3))
+    Wf = W.reshape(lead + (n * n, 12))
+    G1 = np.take(Wf, topo.deeper_flat, axis=-2).reshape(lead + (n, n, 12))  # S_b Pc_{h(g,b)}
     m1, m2 = masks
-    D = m1 * (Z @ np.swapaxes(G1, -1, -2)) + m2 * (Wf @ np.swapaxes(Z, -1, -2))
+    D = m1 * (Z @ np.swapaxes(G1, -1, -2)) + m2 * (Wf.reshape(lead + (n, n, 12)) @ np.swapaxes(Z, -1, -2))
     return -(D + np.swapaxes(D, -1, -2))
 
 

@@ -11,8 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from biomech.covariant.kinematics import Placements, point_T
-from biomech.covariant.rodrigues import cross
-from biomech.covariant.spatial import gravity_twist, twists
+from biomech.covariant.spatial import gravity_matrix, pseudo_inertias, twists
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 from biomech.errors import URDFError
@@ -21,16 +20,12 @@ from biomech.errors import URDFError
 def gravity(data: ChainData, topo: Topology, pl: Placements, g: np.ndarray) -> np.ndarray:
     """g(q) = -Q^a for the weights F_i = m_i g of eq. (12): g_b = -sum_{i>=b} m_i g . T_b(i).
 
-    With T_b(i) = xibar_b e_b x (C_i - O_b) + xi_b e_b (eq. 8) the sum over the subtree of b
-    needs only its mass M_b = sum m_i and first moment sum m_i C_i. Shape (..., n), N m or N.
+    With T_b(i) = xibar_b e_b x (C_i - O_b) + xi_b e_b (eq. 8) the sum over the subtree of b needs
+    only its first moment and mass h_b = sum_{i>=b} m_i (C_i, 1): g_b = -g . (S_b h_b), S_b the
+    twist of :mod:`spatial`. Shape (..., n), N m or N.
     """
-    Mb = topo.S.T @ data.m
-    mc = topo.S.T @ (data.m[:, None] * pl.c)  # (..., n, 3)
-    lever = mc - Mb[:, None] * pl.O
-    Qa = (1.0 - data.xi) * np.einsum("...bk,...bk->...b", pl.e, cross(lever, g)) + data.xi * Mb * (
-        pl.e @ g
-    )
-    return -Qa
+    h = topo.S.T @ (data.m[:, None] * pl.c1)
+    return -((twists(pl) @ h[..., None])[..., 0] @ g)
 
 
 def point_force(
@@ -80,14 +75,13 @@ def inverse_dynamics(
         (..., n) Q, N m (revolute) or N (prismatic).
     """
     n = data.n
-    S = twists(data, pl)
-    Sf = S.reshape(S.shape[:-3] + (n, 16))
+    S = twists(pl)  # (..., n, 3, 4), top rows
+    Sf = S.reshape(S.shape[:-3] + (n, 12))
     V = (topo.S @ (Sf * qd[..., None])).reshape(S.shape)
-    Sd = V @ S - S @ V  # [V_b, S_b]
+    Sd = V[..., :3] @ S - S[..., :3] @ V  # [V_b, S_b]
     A = topo.S @ (Sf * qdd[..., None] + Sd.reshape(Sf.shape) * qd[..., None])
-    acc = A.reshape(S.shape) + V @ V - gravity_twist(g)
-    P = pl.X @ topo.pseudo_inertia @ np.swapaxes(pl.X, -1, -2)
-    F = topo.S.T @ (acc @ P).reshape(Sf.shape)
+    acc = A.reshape(S.shape) + V[..., :3] @ V - gravity_matrix(g)
+    F = topo.S.T @ (acc @ pseudo_inertias(topo, pl)).reshape(Sf.shape)
     return np.einsum("...bk,...bk->...b", Sf, F)
 
 

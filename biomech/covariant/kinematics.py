@@ -16,6 +16,11 @@ from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
 
+#: sin(w q + offset) = (1, sin q, cos q)
+_TRIG_W = np.array([0.0, 1.0, 1.0])
+_TRIG_OFFSET = np.array([np.pi / 2, 0.0, np.pi / 2])
+
+
 @dataclass(frozen=True)
 class Placements:
     """Placements of all bodies at one configuration (root frame).
@@ -26,6 +31,8 @@ class Placements:
         O: (..., n, 3) joint point O_i, origin of body i's local frame, m (view of X).
         e: (..., n, 3) joint axes e_i in the root frame.
         c: (..., n, 3) mass centres C_i, m (eq. 3 with the point of interest at C_i).
+        e_rev, e_pri: (..., n, 3) xibar_i e_i and xi_i e_i.
+        c1: (..., n, 4) homogeneous (C_i, 1).
     """
 
     X: np.ndarray
@@ -33,13 +40,16 @@ class Placements:
     O: np.ndarray
     e: np.ndarray
     c: np.ndarray
+    e_rev: np.ndarray
+    e_pri: np.ndarray
+    c1: np.ndarray
 
 
 def placements(topo: Topology, q: np.ndarray) -> Placements:
     """Eq. (3): r = sum_i (prod_{j<=i} [A_{j-1,j}]) (rho_ii + xi_i q^i e_i), for every body.
 
     Each body's matrix relative to its parent, [[A(q^i), rho_ii + xi_i q^i e_i], [0, 1]] with A the
-    Rodrigues matrix of eq. (4), is one product of (1, sin q, 1 - cos q, q) with constant arrays;
+    Rodrigues matrix of eq. (4), is one product of (1, sin q, cos q, q) with constant arrays;
     the products along each root-to-body path are formed by log-depth pointer jumping, so that a
     tree costs ceil(log2(depth)) batched matrix products instead of a loop over bodies.
 
@@ -47,14 +57,17 @@ def placements(topo: Topology, q: np.ndarray) -> Placements:
         q: (..., n) joint coordinates, rad or m.
     """
     n = q.shape[-1]
-    qp = np.concatenate([q, np.zeros(q.shape[:-1] + (1,))], axis=-1)
-    coef = np.stack([np.ones_like(qp), np.sin(qp), 1.0 - np.cos(qp), qp], axis=-1)
-    X = (coef[..., None, :] @ topo.basis).reshape(qp.shape + (4, 4))
+    coef = np.empty(q.shape[:-1] + (n + 1, 4))
+    coef[..., :n, :3] = np.sin(q[..., None] * _TRIG_W + _TRIG_OFFSET)  # 1, sin q, cos q
+    coef[..., :n, 3] = q
+    coef[..., n, :] = (1.0, 0.0, 1.0, 0.0)
+    X = (coef[..., None, :] @ topo.basis).reshape(coef.shape[:-1] + (4, 4))
     for P in topo.jumps:
         X = X[..., P, :, :] @ X
     X = X[..., :n, :, :]
-    ec = X @ topo.body_vectors
-    return Placements(X, X[..., :3, :3], X[..., :3, 3], ec[..., :3, 0], ec[..., :3, 1])
+    ec = np.swapaxes(X @ topo.body_vectors, -1, -2)  # (..., n, 3 columns, 4)
+    e_rev, c1, e_pri = ec[..., 0, :3], ec[..., 1, :], ec[..., 2, :3]
+    return Placements(X, X[..., :3, :3], X[..., :3, 3], e_rev + e_pri, c1[..., :3], e_rev, e_pri, c1)
 
 
 def angular_velocities(data: ChainData, topo: Topology, pl: Placements, qd: np.ndarray):

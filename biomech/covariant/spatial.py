@@ -26,33 +26,36 @@ import numpy as np
 
 from biomech.covariant.kinematics import Placements
 from biomech.covariant.topology import Topology
-from biomech.covariant.urdf import ChainData
 
-#: Levi-Civita symbol: [e^d]_kl = -EPS[k, l, j] e_j (eq. 5)
-EPS = np.zeros((3, 3, 3))
-EPS[0, 1, 2] = EPS[1, 2, 0] = EPS[2, 0, 1] = 1.0
-EPS[0, 2, 1] = EPS[2, 1, 0] = EPS[1, 0, 2] = -1.0
+#: [e^d] = (e @ SKEW).reshape(3, 3), the matrix of eq. (5)
+SKEW = np.zeros((3, 9))
+SKEW[2, 1], SKEW[1, 2], SKEW[2, 3], SKEW[0, 5], SKEW[1, 6], SKEW[0, 7] = -1, 1, 1, -1, -1, 1
 
 
-def twists(data: ChainData, pl: Placements) -> np.ndarray:
-    """Joint twists S_b in the root frame (see module docstring), shape (..., n, 4, 4)."""
-    xib = (1.0 - data.xi)[:, None, None]
-    W = xib * np.einsum("klj,...nj->...nkl", -EPS, pl.e)  # xibar [e^d]
-    S = np.zeros(pl.X.shape)
-    S[..., :3, :3] = W
-    S[..., :3, 3] = data.xi[:, None] * pl.e - (W @ pl.O[..., None])[..., 0]
-    return S
+def twists(pl: Placements) -> np.ndarray:
+    """Top three rows of the joint twists S_b in the root frame (module docstring), (..., n, 3, 4).
+
+    The bottom row of a twist is zero, so products S_a S_b and pairings <S_a, Y> only need these
+    rows: (S_a S_b)_top = S_a,top[:, :3] @ S_b,top.
+    """
+    W = (pl.e_rev @ SKEW).reshape(pl.e.shape + (3,))  # xibar [e^d]
+    v = pl.e_pri - (W @ pl.O[..., None])[..., 0]  # xibar O x e + xi e
+    return np.concatenate([W, v[..., None]], axis=-1)
 
 
-def composite_pseudo_inertias(topo: Topology, pl: Placements) -> np.ndarray:
-    """Pc_k = sum_{i >= k} X_i P_i^loc X_i^T: body k and all its descendants, (..., n, 4, 4)."""
-    P = pl.X @ topo.pseudo_inertia @ np.swapaxes(pl.X, -1, -2)
-    shape = P.shape
-    return (topo.S.T @ P.reshape(shape[:-2] + (16,))).reshape(shape)
+def pseudo_inertias(topo: Topology, pl: Placements) -> np.ndarray:
+    """P_i = X_i P_i^loc X_i^T of every body in the root frame, (..., n, 4, 4)."""
+    return (pl.X @ topo.pseudo_inertia) @ np.swapaxes(pl.X, -1, -2)
 
 
-def gravity_twist(g: np.ndarray) -> np.ndarray:
-    """G = [[0, g], [0, 0]]: G [r; 1] = [g; 0], the acceleration of gravity as a 4x4 matrix."""
-    G = np.zeros((4, 4))
-    G[:3, 3] = g
+def subtree_sums(topo: Topology, Y: np.ndarray) -> np.ndarray:
+    """sum_{i >= k} Y_i for every body k (Y of shape (..., n, r, s))."""
+    shape = Y.shape
+    return (topo.S.T @ Y.reshape(shape[:-2] + (shape[-2] * shape[-1],))).reshape(shape)
+
+
+def gravity_matrix(g: np.ndarray) -> np.ndarray:
+    """Top rows of G = [[0, g], [0, 0]]: G [r; 1] = [g; 0], gravity as a 4x4 matrix, (3, 4)."""
+    G = np.zeros((3, 4))
+    G[:, 3] = g
     return G

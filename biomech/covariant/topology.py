@@ -26,9 +26,11 @@ class Topology:
         jumps: parent-pointer arrays for log-depth composition of placements; index n is the
             root frame (identity).
         basis: (n + 1, 4, 16) the local homogeneous matrix of body i relative to its parent is
-            sum_k coef_k basis[i, k] with coef = (1, sin q, 1 - cos q, q): the Rodrigues matrix
-            of eq. (4) (I, [e^d], [e^d]^2) and the translation rho_ii + xi q e of eq. (3).
-        body_vectors: (n, 4, 2) homogeneous (e_i, 0) and (rho_i, 1) in body i's frame.
+            sum_k coef_k basis[i, k] with coef = (1, sin q, cos q, q): the Rodrigues matrix of
+            eq. (4), I + [e^d]^2 + [e^d] sin q - [e^d]^2 cos q, and the translation
+            rho_ii + xi q e of eq. (3); row n is the root frame (coef (1, 0, 1, 0)).
+        body_vectors: (n, 4, 3) homogeneous (xibar_i e_i, 0), (rho_i, 1), (xi_i e_i, 0) in body i's
+            frame.
         pseudo_inertia: (n, 4, 4) [[sum m r r^T, m rho], [m rho^T, m]] of body i about O_i in its
             frame (from m_i, rho_i and J_Ci: sum m r r^T = 1/2 tr(J_C) 1 - J_C + m rho rho^T).
         half_prec: (n, n) 1 for a < b, 1/2 for a = b, 0 elsewhere.
@@ -73,15 +75,17 @@ class Topology:
         K = skew(xib[:, None] * data.e)
         B = np.zeros((4, n + 1, 4, 4))
         B[0, :, :3, :3] = np.eye(3)
+        B[0, :n, :3, :3] += K @ K
         B[0, :, 3, 3] = 1.0
         B[0, :n, :3, 3] = data.rho_ii
         B[1, :n, :3, :3] = K
-        B[2, :n, :3, :3] = K @ K
+        B[2, :n, :3, :3] = -(K @ K)
         B[3, :n, :3, 3] = data.xi[:, None] * data.e
-        V = np.zeros((n, 4, 2))
-        V[:, :3, 0] = data.e
+        V = np.zeros((n, 4, 3))
+        V[:, :3, 0] = xib[:, None] * data.e
         V[:, :3, 1] = data.rho
         V[:, 3, 1] = 1.0
+        V[:, :3, 2] = data.xi[:, None] * data.e
         m = data.m
         trJ = np.trace(data.J_C, axis1=1, axis2=2)
         Pi = np.zeros((n, 4, 4))
