@@ -6,7 +6,9 @@ C[c, a] = sum_b Gamma_{ab,c} qd^b is linear in qd), tau (rnea) and qdd (aba).
 Batched: M and tau over N states in one vectorised call (in chunks of CHUNK states, to bound
 memory) against a Python loop of Pinocchio calls.
 
-    python -m bench.bench_covariant [--batch N] [--models arm7 torso_arm15 human]   (from the checkout root)
+    python -m bench.bench_covariant [--batch N] [--models arm7 torso_arm15 human]
+
+(run from the checkout root).
 
 Prints medians in microseconds and the ratio engine / Pinocchio (< 1: the engine is faster).
 """
@@ -31,7 +33,9 @@ CHUNK = 1000
 def model_path(name: str) -> str:
     if name in biomech.models.names():
         return str(biomech.load(name).urdf_path)
-    share = Path(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share"))
+    share = Path(
+        importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share")
+    )
     return str(share / "example-robot-data/robots/human_description/robots/human.urdf")
 
 
@@ -60,10 +64,26 @@ def bench_model(name: str, n_batch: int, rng: np.random.Generator) -> list[tuple
     qp = pinocchio_q(model, ch, q)
     rows = [
         ("M", per_call(lambda: ch.metric(q)), per_call(lambda: pin.crba(model, data, qp))),
-        ("C", per_call(lambda: ch.coriolis(q, qd)), per_call(lambda: pin.computeCoriolisMatrix(model, data, qp, qd))),
-        ("Gamma", per_call(lambda: ch.christoffel_first(q)), per_call(lambda: coriolis_christoffel(model, data, ch, qp))),
-        ("tau", per_call(lambda: ch.inverse_dynamics(q, qd, qdd)), per_call(lambda: pin.rnea(model, data, qp, qd, qdd))),
-        ("qdd", per_call(lambda: ch.forward_dynamics(q, qd, Q)), per_call(lambda: pin.aba(model, data, qp, qd, Q))),
+        (
+            "C",
+            per_call(lambda: ch.coriolis(q, qd)),
+            per_call(lambda: pin.computeCoriolisMatrix(model, data, qp, qd)),
+        ),
+        (
+            "Gamma",
+            per_call(lambda: ch.christoffel_first(q)),
+            per_call(lambda: coriolis_christoffel(model, data, ch, qp)),
+        ),
+        (
+            "tau",
+            per_call(lambda: ch.inverse_dynamics(q, qd, qdd)),
+            per_call(lambda: pin.rnea(model, data, qp, qd, qdd)),
+        ),
+        (
+            "qdd",
+            per_call(lambda: ch.forward_dynamics(q, qd, Q)),
+            per_call(lambda: pin.aba(model, data, qp, qd, Q)),
+        ),
     ]
     states = [random_state(ch, rng) for _ in range(n_batch)]
     Qs, QDs, QDDs = (np.stack(x) for x in list(zip(*states))[:3])
@@ -81,21 +101,38 @@ def bench_model(name: str, n_batch: int, rng: np.random.Generator) -> list[tuple
         for x, v, a in zip(QPs, QDs, QDDs):
             pin.rnea(model, data, x, v, a)
 
-    rows.append(("M batch", per_call(lambda: batched(ch.metric, Qs), repeat=3) / n_batch,
-                 per_call(loop_crba, repeat=3) / n_batch))
-    rows.append(("tau batch", per_call(lambda: batched(ch.inverse_dynamics, Qs, QDs, QDDs), repeat=3) / n_batch,
-                 per_call(loop_rnea, repeat=3) / n_batch))
+    rows.append(
+        (
+            "M batch",
+            per_call(lambda: batched(ch.metric, Qs), repeat=3) / n_batch,
+            per_call(loop_crba, repeat=3) / n_batch,
+        )
+    )
+    rows.append(
+        (
+            "tau batch",
+            per_call(lambda: batched(ch.inverse_dynamics, Qs, QDs, QDDs), repeat=3) / n_batch,
+            per_call(loop_rnea, repeat=3) / n_batch,
+        )
+    )
     return [(name, ch.n, *r) for r in rows]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--batch", type=int, default=10_000, help="states in the batched runs")
-    parser.add_argument("--models", nargs="+", default=["arm7", "torso_arm15", "human"],
-                        help="project model names, or 'human' (example-robot-data, 36 DOF)")
+    parser.add_argument(
+        "--models",
+        nargs="+",
+        default=["arm7", "torso_arm15", "human"],
+        help="project model names, or 'human' (example-robot-data, 36 DOF)",
+    )
     args = parser.parse_args()
     rng = np.random.default_rng(0)
-    print(f"numpy {np.__version__}, pinocchio {pin.__version__}; times in us per call (per state for batch)")
+    print(
+        f"numpy {np.__version__}, pinocchio {pin.__version__}; "
+        "times in us per call (per state for batch)"
+    )
     print(f"{'model':<12} {'n':>3} {'quantity':<10} {'engine':>10} {'pinocchio':>10} {'ratio':>8}")
     for name in args.models:
         for model, n, what, ours, theirs in bench_model(name, args.batch, rng):

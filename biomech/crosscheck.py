@@ -1,10 +1,11 @@
 """Cross-check of the covariant engine (:mod:`biomech.covariant`) against Pinocchio on one URDF.
 
 At seeded random states both engines compute, from the same file read by two parsers:
-frame placements and Jacobians of every link, the adjoint vector of eq. (2), the metric a (eq. 10)
-vs ``crba``, C(q, qd) vs ``computeCoriolisMatrix``, Gamma_{ab,c} (eq. 11) vs central finite
-differences of ``crba`` and vs ``computeCoriolisMatrix`` at unit velocities, g(q) vs ``computeGeneralizedGravity``, the inverse dynamics of eq. (9)
-vs ``rnea`` and the forward dynamics of eq. (14) vs ``aba``. The report gives, per quantity, the
+frame placements and Jacobians of every link, the adjoint vector of eq. (2), the metric a
+(eq. 10) vs ``crba``, C(q, qd) vs ``computeCoriolisMatrix``, Gamma_{ab,c} (eq. 11) vs central
+finite differences of ``crba`` and vs ``computeCoriolisMatrix`` at unit velocities, g(q) vs
+``computeGeneralizedGravity``, the inverse dynamics of eq. (9) vs ``rnea`` and the forward
+dynamics of eq. (14) vs ``aba``. The report gives, per quantity, the
 largest absolute and relative error over the samples and the state where it was worst.
 
 Relative error of one sample: max |engine - pinocchio| / max(max |pinocchio|, FLOOR), FLOOR
@@ -132,7 +133,9 @@ def _sym(M: np.ndarray) -> np.ndarray:
     return np.triu(M) + np.triu(M, 1).T
 
 
-def fd_christoffel(model: pin.Model, data: pin.Data, chain: Chain, q: np.ndarray, h: float = FD_STEP):
+def fd_christoffel(
+    model: pin.Model, data: pin.Data, chain: Chain, q: np.ndarray, h: float = FD_STEP
+):
     """Gamma_{ab,c} of eq. (11) from 5-point central differences of Pinocchio's crba, (n, n, n)."""
     n = chain.n
     dM = np.zeros((n, n, n))
@@ -146,16 +149,25 @@ def fd_christoffel(model: pin.Model, data: pin.Data, chain: Chain, q: np.ndarray
     return 0.5 * (dM + np.einsum("bca->abc", dM) - np.einsum("cab->abc", dM))
 
 
-def coriolis_christoffel(model: pin.Model, data: pin.Data, chain: Chain, qp: np.ndarray) -> np.ndarray:
-    """Gamma_{ab,c} from Pinocchio exactly: C(q, qd) is linear in qd, C[c, a] = sum_b Gamma_{ab,c} qd^b,
-    so Gamma[a, b, c] = computeCoriolisMatrix(q, e_b)[c, a] (e_b the b-th unit velocity)."""
+def coriolis_christoffel(
+    model: pin.Model, data: pin.Data, chain: Chain, qp: np.ndarray
+) -> np.ndarray:
+    """Gamma_{ab,c} from Pinocchio exactly: C(q, qd) is linear in qd,
+    C[c, a] = sum_b Gamma_{ab,c} qd^b, so Gamma[a, b, c] = computeCoriolisMatrix(q, e_b)[c, a]
+    with e_b the b-th unit velocity."""
     E = np.eye(chain.n)
-    return np.stack([pin.computeCoriolisMatrix(model, data, qp, E[b]).T for b in range(chain.n)], axis=1)
+    return np.stack(
+        [pin.computeCoriolisMatrix(model, data, qp, E[b]).T for b in range(chain.n)], axis=1
+    )
 
 
 def crosscheck(
-    urdf_path: str | os.PathLike, samples: int = 10, seed: int = 0, mimic: str = "error",
-    gamma: bool = True, tol: float | None = None,
+    urdf_path: str | os.PathLike,
+    samples: int = 10,
+    seed: int = 0,
+    mimic: str = "error",
+    gamma: bool = True,
+    tol: float | None = None,
 ) -> CrosscheckReport:
     """Compare the covariant engine with Pinocchio on ``urdf_path`` at ``samples`` random states.
 
@@ -198,7 +210,9 @@ def crosscheck(
         "qdd": "aba",
     }
     errs = {
-        k: QuantityError(k, ref[k], tol=tol if tol is not None else FD_REL_TOL if k == "Gamma" else REL_TOL)
+        k: QuantityError(
+            k, ref[k], tol=tol if tol is not None else FD_REL_TOL if k == "Gamma" else REL_TOL
+        )
         for k in QUANTITIES
     }
     if not gamma:
@@ -226,14 +240,20 @@ def crosscheck(
         errs["jacobian"].update(k, J_ours, J_ref, q, qd)
         errs["adjoint"].update(k, A_ours, A_ref, q, qd)
         errs["M"].update(k, chain.metric(q), _sym(pin.crba(model, data, qp)), q, qd)
-        errs["C"].update(k, chain.coriolis(q, qd), pin.computeCoriolisMatrix(model, data, qp, qd), q, qd)
+        errs["C"].update(
+            k, chain.coriolis(q, qd), pin.computeCoriolisMatrix(model, data, qp, qd), q, qd
+        )
         if gamma:
             G1 = chain.christoffel_first(q)
             errs["Gamma"].update(k, G1, fd_christoffel(model, data, chain, q), q, qd)
             errs["Gamma_C"].update(k, G1, coriolis_christoffel(model, data, chain, qp), q, qd)
         errs["g"].update(k, chain.gravity(q), pin.computeGeneralizedGravity(model, data, qp), q, qd)
-        errs["tau"].update(k, chain.inverse_dynamics(q, qd, qdd), pin.rnea(model, data, qp, qd, qdd), q, qd)
-        errs["qdd"].update(k, chain.forward_dynamics(q, qd, Q), pin.aba(model, data, qp, qd, Q), q, qd)
+        errs["tau"].update(
+            k, chain.inverse_dynamics(q, qd, qdd), pin.rnea(model, data, qp, qd, qdd), q, qd
+        )
+        errs["qdd"].update(
+            k, chain.forward_dynamics(q, qd, Q), pin.aba(model, data, qp, qd, Q), q, qd
+        )
     return CrosscheckReport(path, chain.n, samples, seed, list(errs.values()))
 
 
@@ -248,8 +268,11 @@ def _resolve(target: str) -> str:
 
 def _run(args: argparse.Namespace) -> int:
     report = crosscheck(
-        _resolve(args.target), samples=args.samples, seed=args.seed,
-        mimic="independent" if args.mimic_independent else "error", tol=args.tol,
+        _resolve(args.target),
+        samples=args.samples,
+        seed=args.seed,
+        mimic="independent" if args.mimic_independent else "error",
+        tol=args.tol,
     )
     print(json.dumps(report.to_dict(), indent=2) if args.json else report.table())
     return 0 if report.passed else 1
@@ -263,16 +286,22 @@ def register(subparsers) -> None:
         description="Compare the covariant engine (eq. 1-15) with Pinocchio at seeded random "
         "states; print max absolute/relative error per quantity; exit 1 above tolerance.",
     )
-    p.add_argument("target", metavar="MODEL|URDF", help="a model name (biomech models) or a .urdf path")
+    p.add_argument(
+        "target", metavar="MODEL|URDF", help="a model name (biomech models) or a .urdf path"
+    )
     p.add_argument("--samples", type=int, default=10, help="number of random states (default 10)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument(
-        "--tol", type=float, default=None,
-        help=f"relative tolerance for every quantity (default {REL_TOL:g}; Gamma vs finite differences {FD_REL_TOL:g})",
+        "--tol",
+        type=float,
+        default=None,
+        help=f"relative tolerance for every quantity (default {REL_TOL:g}; "
+        f"Gamma vs finite differences {FD_REL_TOL:g})",
     )
     p.add_argument(
-        "--mimic-independent", action="store_true",
+        "--mimic-independent",
+        action="store_true",
         help="give mimic joints their own coordinate (as Pinocchio does) instead of rejecting them",
     )
     p.set_defaults(func=_run)

@@ -5,9 +5,11 @@ from __future__ import annotations
 import importlib.metadata
 from pathlib import Path
 
-ROBOTS = Path(
-    importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share")
-) / "example-robot-data" / "robots"
+ROBOTS = (
+    Path(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share"))
+    / "example-robot-data"
+    / "robots"
+)
 
 #: the example-robot-data files the engine is checked on (issue 3), name -> path
 ERD_URDFS = {

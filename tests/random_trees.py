@@ -22,8 +22,9 @@ def random_inertia(rng: np.random.Generator) -> tuple[float, np.ndarray]:
     return m, Q @ np.diag(p) @ Q.T
 
 
-def random_tree_urdf(rng: np.random.Generator, n_joints: int, types=JOINT_TYPES,
-                     massless_fraction: float = 0.1) -> str:
+def random_tree_urdf(
+    rng: np.random.Generator, n_joints: int, types=JOINT_TYPES, massless_fraction: float = 0.1
+) -> str:
     """URDF text of a random tree with ``n_joints`` joints (each child link attached to a random
     earlier link, so that trees branch); some inner links are massless, leaves never are."""
     parents = [int(rng.integers(0, k)) for k in range(1, n_joints + 1)]
@@ -51,8 +52,9 @@ def random_tree_urdf(rng: np.random.Generator, n_joints: int, types=JOINT_TYPES,
         lines.append(f'  <link name="link{k}"><inertial><mass value="{float(m)!r}"/>')
         lines.append(f'    <origin xyz="{_f(c)}" rpy="{_f(r)}"/>')
         lines.append(
-            f'    <inertia ixx="{float(J[0, 0])!r}" ixy="{float(J[0, 1])!r}" ixz="{float(J[0, 2])!r}" '
-            f'iyy="{float(J[1, 1])!r}" iyz="{float(J[1, 2])!r}" izz="{float(J[2, 2])!r}"/>'
+            f'    <inertia ixx="{float(J[0, 0])!r}" ixy="{float(J[0, 1])!r}" '
+            f'ixz="{float(J[0, 2])!r}" iyy="{float(J[1, 1])!r}" iyz="{float(J[1, 2])!r}" '
+            f'izz="{float(J[2, 2])!r}"/>'
         )
         lines.append("  </inertial></link>")
     lines.append("</robot>")

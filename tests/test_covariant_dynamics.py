@@ -1,4 +1,5 @@
-"""Dynamics of the covariant engine (eq. 9-15): identities, closed forms, random trees, Pinocchio."""
+"""Dynamics of the covariant engine (eq. 9-15): identities, closed forms, random trees and
+Pinocchio."""
 
 import math
 
@@ -29,7 +30,15 @@ def _fd_metric(ch, q, h=1e-3):
     for g in range(ch.n):
         dq = np.zeros(ch.n)
         dq[g] = h
-        out.append((ch.metric(q - 2 * dq) - 8 * ch.metric(q - dq) + 8 * ch.metric(q + dq) - ch.metric(q + 2 * dq)) / (12 * h))
+        out.append(
+            (
+                ch.metric(q - 2 * dq)
+                - 8 * ch.metric(q - dq)
+                + 8 * ch.metric(q + dq)
+                - ch.metric(q + 2 * dq)
+            )
+            / (12 * h)
+        )
     return np.stack(out)
 
 
@@ -69,16 +78,27 @@ def test_mdot_equals_c_plus_ct(chain, rng):
 
 
 def test_eq9_terms_agree(chain, rng):
-    """Inverse dynamics (eq. 9) = a qdd + Gamma qd qd + g; C qd + g = ID(q, qd, 0); eq. 14 inverts it."""
+    """Inverse dynamics (eq. 9) = a qdd + Gamma qd qd + g; C qd + g = ID(q, qd, 0); eq. 14
+    inverts it."""
     q, qd, qdd, _ = random_state(chain, rng)
     G1 = chain.christoffel_first(q)
     Q = chain.inverse_dynamics(q, qd, qdd)
-    assert_close(Q, chain.metric(q) @ qdd + np.einsum("abc,a,b->c", G1, qd, qd) + chain.gravity(q), what="eq. 9")
-    assert_close(chain.coriolis(q, qd) @ qd + chain.gravity(q), chain.inverse_dynamics(q, qd, 0 * qd), what="C qd + g")
+    assert_close(
+        Q,
+        chain.metric(q) @ qdd + np.einsum("abc,a,b->c", G1, qd, qd) + chain.gravity(q),
+        what="eq. 9",
+    )
+    assert_close(
+        chain.coriolis(q, qd) @ qd + chain.gravity(q),
+        chain.inverse_dynamics(q, qd, 0 * qd),
+        what="C qd + g",
+    )
     assert_close(chain.forward_dynamics(q, qd, Q), qdd, what="eq. 14")
     # contravariant form: qdd + Gamma2 qd qd = a^-1 (Q - g)
     lhs = qdd + np.einsum("abc,a,b->c", chain.christoffel_second(q), qd, qd)
-    assert_close(lhs, np.linalg.solve(chain.metric(q), Q - chain.gravity(q)), what="eq. 14 contravariant")
+    assert_close(
+        lhs, np.linalg.solve(chain.metric(q), Q - chain.gravity(q)), what="eq. 14 contravariant"
+    )
 
 
 def test_gravity_is_gradient_of_potential(chain, rng):
@@ -103,7 +123,9 @@ def test_kinetic_energy_matches_pinocchio(chain, rng):
     v = np.einsum("ibk,b->ik", chain.mass_centre_T(q), qd)
     w = chain.angular_velocities(q, qd)
     J = pl.R @ chain.data.J_C @ np.swapaxes(pl.R, -1, -2)
-    assert_close(Ek, 0.5 * (chain.data.m @ np.sum(v * v, 1) + np.einsum("ik,ikl,il->", w, J, w)), what="E_k")
+    assert_close(
+        Ek, 0.5 * (chain.data.m @ np.sum(v * v, 1) + np.einsum("ik,ikl,il->", w, J, w)), what="E_k"
+    )
 
 
 def test_generalized_forces_eq12_eq13(chain, rng):
@@ -112,7 +134,9 @@ def test_generalized_forces_eq12_eq13(chain, rng):
     link = chain.link_names[-1]
     point, F, M = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
     J = chain.jacobian(q, link, point)
-    assert_close(chain.point_force(q, link, F, point, M), J.T @ np.concatenate([F, M]), what="eq. 12")
+    assert_close(
+        chain.point_force(q, link, F, point, M), J.T @ np.concatenate([F, M]), what="eq. 12"
+    )
     tau = rng.normal(size=chain.n)
     e = chain._placements(q).e
     vec = tau[:, None] * e
@@ -123,9 +147,13 @@ def test_batched_dynamics_equal_single_states(chain, rng):
     states = [random_state(chain, rng) for _ in range(3)]
     q, qd, qdd, Q = (np.stack(x) for x in zip(*states))
     for fn, args in [
-        (chain.metric, (q,)), (chain.christoffel_first, (q,)), (chain.gravity, (q,)),
-        (chain.coriolis, (q, qd)), (chain.inverse_dynamics, (q, qd, qdd)),
-        (chain.forward_dynamics, (q, qd, Q)), (chain.christoffel_second, (q,)),
+        (chain.metric, (q,)),
+        (chain.christoffel_first, (q,)),
+        (chain.gravity, (q,)),
+        (chain.coriolis, (q, qd)),
+        (chain.inverse_dynamics, (q, qd, qdd)),
+        (chain.forward_dynamics, (q, qd, Q)),
+        (chain.christoffel_second, (q,)),
     ]:
         assert_close(fn(*args), np.stack([fn(*a) for a in zip(*args)]), what=fn.__name__)
 
@@ -133,13 +161,19 @@ def test_batched_dynamics_equal_single_states(chain, rng):
 # ---------------------------------------------------------------- double pendulum closed form
 def _double_pendulum(m1, m2, l1, lc1, lc2, I1c, I2c):
     """Planar double pendulum hanging along -z, hinges about +y (REFERENCES.md closed form)."""
+
     def inertial(m, lc, Ic):
-        return (f'<inertial><mass value="{m}"/><origin xyz="0 0 {-lc}"/>'
-                f'<inertia ixx="{Ic}" iyy="{Ic}" izz="{Ic}" ixy="0" ixz="0" iyz="0"/></inertial>')
+        return (
+            f'<inertial><mass value="{m}"/><origin xyz="0 0 {-lc}"/>'
+            f'<inertia ixx="{Ic}" iyy="{Ic}" izz="{Ic}" ixy="0" ixz="0" iyz="0"/></inertial>'
+        )
+
     return f"""<robot name="dp"><link name="base"/>
-<joint name="theta1" type="continuous"><parent link="base"/><child link="l1"/><axis xyz="0 1 0"/></joint>
+<joint name="theta1" type="continuous"><parent link="base"/><child link="l1"/>
+  <axis xyz="0 1 0"/></joint>
 <link name="l1">{inertial(m1, lc1, I1c)}</link>
-<joint name="theta2" type="continuous"><parent link="l1"/><child link="l2"/><origin xyz="0 0 {-l1}"/><axis xyz="0 1 0"/></joint>
+<joint name="theta2" type="continuous"><parent link="l1"/><child link="l2"/>
+  <origin xyz="0 0 {-l1}"/><axis xyz="0 1 0"/></joint>
 <link name="l2">{inertial(m2, lc2, I2c)}</link></robot>"""
 
 
@@ -153,8 +187,10 @@ def test_double_pendulum_closed_form(rng):
         c2, s2 = math.cos(t2), math.sin(t2)
         M = [[I1 + I2 + m2 * l1**2 + 2 * h * c2, I2 + h * c2], [I2 + h * c2, I2]]
         Cqd = [-h * s2 * (2 * qd[0] * qd[1] + qd[1] ** 2), h * s2 * qd[0] ** 2]
-        grav = [g * (m1 * lc1 + m2 * l1) * math.sin(t1) + g * m2 * lc2 * math.sin(t1 + t2),
-                g * m2 * lc2 * math.sin(t1 + t2)]
+        grav = [
+            g * (m1 * lc1 + m2 * l1) * math.sin(t1) + g * m2 * lc2 * math.sin(t1 + t2),
+            g * m2 * lc2 * math.sin(t1 + t2),
+        ]
         G = np.zeros((2, 2, 2))
         G[0, 1, 0] = G[1, 0, 0] = G[1, 1, 0] = -h * s2
         G[0, 0, 1] = h * s2
@@ -174,19 +210,28 @@ def test_floating_root_as_three_prismatic_and_three_revolute(rng):
         parent = "world" if k == 0 else f"v{k - 1}"
         child = f"v{k}" if k < 5 else "pelvis"
         ax = axes[k] if k < 3 else axes[5 - k]
-        joints.append(f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
-                      f'<axis xyz="{ax}"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>')
+        joints.append(
+            f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<axis xyz="{ax}"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+        )
         if k < 5:
             links.append(f'<link name="v{k}"/>')
-    links.append('<link name="pelvis"><inertial><mass value="10"/><origin xyz="0.05 0.02 0.1" rpy="0.3 0.2 0.1"/>'
-                 '<inertia ixx="0.3" iyy="0.2" izz="0.25" ixy="0.01" ixz="0" iyz="0.02"/></inertial></link>')
-    text = "<robot name=\"free\">" + "".join(links + joints) + "</robot>"
+    links.append(
+        '<link name="pelvis"><inertial><mass value="10"/>'
+        '<origin xyz="0.05 0.02 0.1" rpy="0.3 0.2 0.1"/>'
+        '<inertia ixx="0.3" iyy="0.2" izz="0.25" ixy="0.01" ixz="0" iyz="0.02"/></inertial></link>'
+    )
+    text = '<robot name="free">' + "".join(links + joints) + "</robot>"
     ch = Chain.from_urdf_string(text)
     model = pin.buildModelFromXML(text)
     data = model.createData()
     q, qd, qdd, _ = random_state(ch, rng)
     assert_close(ch.metric(q)[:3, :3], 10 * np.eye(3), what="translational block")
-    assert_close(ch.inverse_dynamics(q, qd, qdd), pin.rnea(model, data, pinocchio_q(model, ch, q), qd, qdd), what="rnea")
+    assert_close(
+        ch.inverse_dynamics(q, qd, qdd),
+        pin.rnea(model, data, pinocchio_q(model, ch, q), qd, qdd),
+        what="rnea",
+    )
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -203,8 +248,10 @@ def test_random_trees_agree_with_pinocchio(tmp_path_factory, seed, n_joints):
 
 
 def test_massless_leaf_makes_forward_dynamics_raise():
-    text = ('<robot name="x"><link name="a"/><link name="b"/><joint name="j" type="revolute">'
-            '<parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>')
+    text = (
+        '<robot name="x"><link name="a"/><link name="b"/><joint name="j" type="revolute">'
+        '<parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>'
+    )
     ch = Chain.from_urdf_string(text)
     with pytest.raises(biomech.errors.URDFError, match="metric a\\(q\\) is singular"):
         ch.forward_dynamics([0.0], [0.0], [1.0])

@@ -60,7 +60,9 @@ def test_point_jacobian_is_derivative_of_position(tree, rng):
     for link in ch.link_names[1:]:
         point = rng.normal(size=3) * 0.1
         J = ch.jacobian(q, link, point)
-        assert_close(J[:3], _fd(lambda x: ch.position(x, link, point), q), rel=FINITE_DIFF_REL, what=link)
+        assert_close(
+            J[:3], _fd(lambda x: ch.position(x, link, point), q), rel=FINITE_DIFF_REL, what=link
+        )
 
 
 def test_mass_centre_T_is_derivative_of_mass_centres(tree, rng):
@@ -90,8 +92,12 @@ def test_adjoint_vector_is_time_derivative_of_jacobian(tree, rng):
     h = 1e-6
     for link in ch.link_names[1:]:
         point = rng.normal(size=3) * 0.1
-        Jdot = (ch.jacobian(q + h * qd, link, point) - ch.jacobian(q - h * qd, link, point)) / (2 * h)
-        assert_close(ch.adjoint_vector(q, qd, link, point), Jdot @ qd, rel=FINITE_DIFF_REL, what=link)
+        Jdot = (ch.jacobian(q + h * qd, link, point) - ch.jacobian(q - h * qd, link, point)) / (
+            2 * h
+        )
+        assert_close(
+            ch.adjoint_vector(q, qd, link, point), Jdot @ qd, rel=FINITE_DIFF_REL, what=link
+        )
 
 
 def test_batched_kinematics_equal_single_states(tree, rng):
@@ -99,9 +105,15 @@ def test_batched_kinematics_equal_single_states(tree, rng):
     Q = np.stack([random_state(ch, rng)[0] for _ in range(4)])
     QD = rng.normal(size=Q.shape)
     link = ch.link_names[-1]
-    for fn in (lambda q: ch.frame_placement(q, link)[0], lambda q: ch.jacobian(q, link, [0.1, 0, 0])):
+    for fn in (
+        lambda q: ch.frame_placement(q, link)[0],
+        lambda q: ch.jacobian(q, link, [0.1, 0, 0]),
+    ):
         assert_close(fn(Q), np.stack([fn(q) for q in Q]), what="batch")
-    assert_close(ch.adjoint_vector(Q, QD, link), np.stack([ch.adjoint_vector(q, v, link) for q, v in zip(Q, QD)]))
+    assert_close(
+        ch.adjoint_vector(Q, QD, link),
+        np.stack([ch.adjoint_vector(q, v, link) for q, v in zip(Q, QD)]),
+    )
 
 
 def test_root_link_is_fixed(tree):
@@ -117,7 +129,9 @@ def test_unknown_link_and_bad_shapes(tree):
     ch, _ = tree
     with pytest.raises(biomech.errors.UnknownFrameError, match="link 'nose' is not in .*links:"):
         ch.jacobian(np.zeros(ch.n), "nose")
-    with pytest.raises(biomech.errors.InvalidInputError, match=r"q must have shape \(n,\) or \(N, n\) with n = "):
+    with pytest.raises(
+        biomech.errors.InvalidInputError, match=r"q must have shape \(n,\) or \(N, n\) with n = "
+    ):
         ch.metric(np.zeros(ch.n + 1))
     with pytest.raises(biomech.errors.InvalidInputError, match="qd has non-finite entries"):
         ch.coriolis(np.zeros(ch.n), np.full(ch.n, np.nan))

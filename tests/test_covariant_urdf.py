@@ -12,8 +12,10 @@ from tests.erd import ERD_URDFS
 from tests.random_trees import random_tree_urdf
 from tests.tolerances import assert_close
 
-ALL_URDFS = {**{k: str(v) for k, v in ERD_URDFS.items()},
-             **{m: str(biomech.load(m).urdf_path) for m in biomech.models.names()}}
+ALL_URDFS = {
+    **{k: str(v) for k, v in ERD_URDFS.items()},
+    **{m: str(biomech.load(m).urdf_path) for m in biomech.models.names()},
+}
 
 
 @pytest.mark.parametrize("name", sorted(ALL_URDFS))
@@ -72,21 +74,27 @@ BASE = '<robot name="bad"><link name="a"/><link name="b"/>{joints}</robot>'
 
 
 def _joint(name="j", jtype="revolute", parent="a", child="b", extra=""):
-    return (f'<joint name="{name}" type="{jtype}"><parent link="{parent}"/><child link="{child}"/>'
-            f'<axis xyz="0 0 1"/>{extra}</joint>')
+    return (
+        f'<joint name="{name}" type="{jtype}"><parent link="{parent}"/><child link="{child}"/>'
+        f'<axis xyz="0 0 1"/>{extra}</joint>'
+    )
 
 
 @pytest.mark.parametrize("jtype", ["planar", "floating", "ball"])
 def test_unsupported_joint_types_name_the_joint(jtype):
-    with pytest.raises(UnsupportedFeatureError, match=f"joint 'hip' has type '{jtype}'.*supports revolute"):
+    with pytest.raises(
+        UnsupportedFeatureError, match=f"joint 'hip' has type '{jtype}'.*supports revolute"
+    ):
         parse_urdf(BASE.format(joints=_joint("hip", jtype)))
 
 
 def test_mimic_joint_is_rejected_naming_it():
-    text = ('<robot name="m"><link name="a"/><link name="b"/><link name="c"/>'
-            + _joint("j1", child="b")
-            + _joint("j2", parent="b", child="c", extra='<mimic joint="j1" multiplier="2"/>')
-            + "</robot>")
+    text = (
+        '<robot name="m"><link name="a"/><link name="b"/><link name="c"/>'
+        + _joint("j1", child="b")
+        + _joint("j2", parent="b", child="c", extra='<mimic joint="j1" multiplier="2"/>')
+        + "</robot>"
+    )
     with pytest.raises(UnsupportedFeatureError, match="joint 'j2' mimics joint 'j1'"):
         parse_urdf(text)
     assert parse_urdf(text, mimic="independent").joint_names == ("j1", "j2")
@@ -100,9 +108,13 @@ def test_panda_mimic_finger_is_rejected_by_default():
 
 
 def test_loop_is_rejected_naming_the_joint():
-    text = ('<robot name="loop"><link name="a"/><link name="b"/><link name="c"/>'
-            + _joint("j1", child="b") + _joint("j2", child="c") + _joint("j3", parent="b", child="c")
-            + "</robot>")
+    text = (
+        '<robot name="loop"><link name="a"/><link name="b"/><link name="c"/>'
+        + _joint("j1", child="b")
+        + _joint("j2", child="c")
+        + _joint("j3", parent="b", child="c")
+        + "</robot>"
+    )
     with pytest.raises(UnsupportedFeatureError, match="joint 'j3' closes a kinematic loop.*'c'"):
         parse_urdf(text)
 
@@ -113,7 +125,7 @@ def test_loop_is_rejected_naming_the_joint():
         (BASE.format(joints=_joint(child="zz")), "joint 'j': child link 'zz' is not a <link>"),
         (BASE.format(joints=""), "2 root links"),
         ('<robot name="x"><link name="a"/><link name="a"/></robot>', "link 'a' is defined twice"),
-        ('<robt/>', "expected <robot>"),
+        ("<robt/>", "expected <robot>"),
         ('<robot><link name="a"', "not well-formed"),
         (BASE.format(joints=_joint().replace('xyz="0 0 1"', 'xyz="0 0 0"')), "axis .* zero length"),
         (BASE.format(joints=_joint(extra='<origin xyz="0 1"/>')), "xyz='0 1' must be three"),

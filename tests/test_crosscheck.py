@@ -48,7 +48,9 @@ def test_cli_table_json_and_exit_codes(capsys):
     assert main(["crosscheck", "writer5", "--samples", "2"]) == 0
     out = capsys.readouterr().out
     assert "crosscheck" in out and "PASSED" in out and "computeCoriolisMatrix" in out
-    assert main(["crosscheck", str(biomech.load("arm7").urdf_path), "--samples", "2", "--json"]) == 0
+    assert (
+        main(["crosscheck", str(biomech.load("arm7").urdf_path), "--samples", "2", "--json"]) == 0
+    )
     d = json.loads(capsys.readouterr().out)
     assert d["passed"] and {q["name"] for q in d["quantities"]} == set(QUANTITIES)
     # a tolerance no floating-point result can meet: the command must fail with exit code 1
@@ -61,8 +63,12 @@ def test_cli_bad_input(capsys):
     assert "unknown model 'no_such_model'" in capsys.readouterr().err
     assert main(["crosscheck", str(ERD_URDFS["panda"])]) == 2
     assert "panda_finger_joint2" in capsys.readouterr().err
-    assert main(["crosscheck", str(ERD_URDFS["panda"]), "--mimic-independent", "--samples", "1"]) == 0
-    with pytest.raises(biomech.errors.InvalidInputError, match="samples must be a positive integer"):
+    assert (
+        main(["crosscheck", str(ERD_URDFS["panda"]), "--mimic-independent", "--samples", "1"]) == 0
+    )
+    with pytest.raises(
+        biomech.errors.InvalidInputError, match="samples must be a positive integer"
+    ):
         crosscheck(ERD_URDFS["ur5"], samples=0)
 
 

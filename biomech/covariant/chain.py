@@ -65,7 +65,9 @@ class Chain:
     def _vec(self, x, what: str) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         if x.ndim < 1 or x.shape[-1] != self.n:
-            raise InvalidInputError(f"{what} must have shape (n,) or (N, n) with n = {self.n}; got {x.shape}")
+            raise InvalidInputError(
+                f"{what} must have shape (n,) or (N, n) with n = {self.n}; got {x.shape}"
+            )
         if not np.isfinite(x.sum()) and not np.all(np.isfinite(x)):
             raise InvalidInputError(f"{what} has non-finite entries")
         return x
@@ -95,7 +97,9 @@ class Chain:
         body, R_bl, p_bl = self._link(link)
         if body < 0:
             shape = pl.O.shape[:-2]
-            return np.broadcast_to(R_bl, shape + (3, 3)).copy(), np.broadcast_to(p_bl, shape + (3,)).copy()
+            return np.broadcast_to(R_bl, shape + (3, 3)).copy(), np.broadcast_to(
+                p_bl, shape + (3,)
+            ).copy()
         R = pl.R[..., body, :, :]
         return R @ R_bl, pl.O[..., body, :] + np.einsum("...kl,l->...k", R, p_bl)
 
@@ -105,7 +109,9 @@ class Chain:
 
     def angular_velocities(self, q, qd) -> np.ndarray:
         """Eq. (6): omega_i of every body (..., n, 3), rad/s, in the root frame."""
-        return _kin.angular_velocities(self.data, self.topo, self._placements(q), self._vec(qd, "qd"))
+        return _kin.angular_velocities(
+            self.data, self.topo, self._placements(q), self._vec(qd, "qd")
+        )
 
     def mass_centre_T(self, q) -> np.ndarray:
         """Eq. (8): T[..., i, b, :] = T_b(i), so that v_Ci = sum_b T_b(i) qd^b (eq. 7)."""
@@ -166,21 +172,31 @@ class Chain:
         return _dyn.gravity(self.data, self.topo, self._placements(q), self.g)
 
     def point_force(self, q, link: str, F, point=None, M=None) -> np.ndarray:
-        """Eq. (12): generalized force of a force F (N) at a point of a link (and a couple M, N m)."""
+        """Eq. (12): Q^a of a force F (N) at a point of a link and a couple M (N m)."""
         pl = self._placements(q)
         body, P = self._point(pl, link, point)
         return _dyn.point_force(
-            self.data, self.topo, pl, body, P, np.asarray(F, float), None if M is None else np.asarray(M, float)
+            self.data,
+            self.topo,
+            pl,
+            body,
+            P,
+            np.asarray(F, float),
+            None if M is None else np.asarray(M, float),
         )
 
     def actuator_forces(self, q, M, P) -> np.ndarray:
-        """Eq. (13): Q^u from actuator torque vectors M (..., n, 3) and force vectors P (..., n, 3)."""
-        return _dyn.actuator_forces(self.data, self._placements(q), np.asarray(M, float), np.asarray(P, float))
+        """Eq. (13): Q^u from actuator torques M (..., n, 3), N m, and forces P (..., n, 3), N."""
+        return _dyn.actuator_forces(
+            self.data, self._placements(q), np.asarray(M, float), np.asarray(P, float)
+        )
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
-        """Eq. (9): Q = a qdd + Gamma qd qd + g(q), gravity included (Pinocchio's rnea), (..., n)."""
+        """Eq. (9): Q = a qdd + Gamma qd qd + g(q), gravity included (as rnea), (..., n)."""
         pl = self._placements(q)
-        return _dyn.inverse_dynamics(self.data, self.topo, pl, self._vec(qd, "qd"), self._vec(qdd, "qdd"), self.g)
+        return _dyn.inverse_dynamics(
+            self.data, self.topo, pl, self._vec(qd, "qd"), self._vec(qdd, "qdd"), self.g
+        )
 
     def forward_dynamics(self, q, qd, Q) -> np.ndarray:
         """Eq. (14): qdd = [a]^{-1} (Q - Gamma qd qd - g(q)) (Pinocchio's aba), (..., n)."""

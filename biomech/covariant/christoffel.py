@@ -25,7 +25,7 @@ from biomech.covariant.urdf import ChainData
 
 
 def derivative_masks(topo: Topology) -> tuple[np.ndarray, np.ndarray]:
-    """Masks (g, a, b) selecting the two terms of d a_ab / d q^g above (a <= b half, 1/2 on a = b)."""
+    """Masks (g, a, b) of the two terms of d a_ab / d q^g above (a <= b half, 1/2 on a = b)."""
     n = topo.S.shape[0]
     strict = topo.prec & ~np.eye(n, dtype=bool)
     w = topo.half_prec
@@ -43,17 +43,19 @@ def metric_derivatives(
     Pc = subtree_sums(topo, pseudo_inertias(topo, pl))
     lead = S.shape[:-3]
     # S_g S_a for all pairs as one product: rows (g, k), columns (a, m)
-    SS = (S[..., :3].reshape(lead + (3 * n, 3)) @ np.swapaxes(S, -3, -2).reshape(lead + (3, 4 * n)))
+    SS = S[..., :3].reshape(lead + (3 * n, 3)) @ np.swapaxes(S, -3, -2).reshape(lead + (3, 4 * n))
     SS = SS.reshape(lead + (n, 3, n, 4))
     Z = np.swapaxes(SS - np.swapaxes(SS, -4, -2), -3, -2).reshape(lead + (n, n, 12))  # [S_g, S_a]
     # S_b Pc_h for all pairs: rows (b, k), columns (h, m), reordered to (h, b, (k, m))
-    W = (S.reshape(lead + (3 * n, 4)) @ np.swapaxes(Pc, -3, -2).reshape(lead + (4, 4 * n)))
+    W = S.reshape(lead + (3 * n, 4)) @ np.swapaxes(Pc, -3, -2).reshape(lead + (4, 4 * n))
     nd = len(lead)
     W = W.reshape(lead + (n, 3, n, 4)).transpose(tuple(range(nd)) + (nd + 2, nd, nd + 1, nd + 3))
     Wf = W.reshape(lead + (n * n, 12))
     G1 = np.take(Wf, topo.deeper_flat, axis=-2).reshape(lead + (n, n, 12))  # S_b Pc_{h(g,b)}
     m1, m2 = masks
-    D = m1 * (Z @ np.swapaxes(G1, -1, -2)) + m2 * (Wf.reshape(lead + (n, n, 12)) @ np.swapaxes(Z, -1, -2))
+    D = m1 * (Z @ np.swapaxes(G1, -1, -2)) + m2 * (
+        Wf.reshape(lead + (n, n, 12)) @ np.swapaxes(Z, -1, -2)
+    )
     return -(D + np.swapaxes(D, -1, -2))
 
 

@@ -29,7 +29,12 @@ def gravity(data: ChainData, topo: Topology, pl: Placements, g: np.ndarray) -> n
 
 
 def point_force(
-    data: ChainData, topo: Topology, pl: Placements, body: int, P: np.ndarray, F: np.ndarray,
+    data: ChainData,
+    topo: Topology,
+    pl: Placements,
+    body: int,
+    P: np.ndarray,
+    F: np.ndarray,
     M: np.ndarray | None = None,
 ) -> np.ndarray:
     """Eq. (12) for one load: Q^a_b = F . T_b(P) + M . Omega_b, shape (..., n).
@@ -67,8 +72,8 @@ def inverse_dynamics(
     projected on T_c (eq. 12): a point r of body i has the acceleration
     r_dd = (A_i + V_i V_i) r, with V_i = sum_{b<=i} S_b qd^b and
     A_i = sum_{b<=i} (S_b qdd^b + [V_b, S_b] qd^b) (twists S of :mod:`spatial`; V V r is the
-    adjoint-vector part of eq. 2). Hence Q_c = sum_{i>=c} <S_c, (A_i + V_i V_i - G) P_i> with P_i the
-    pseudo-inertia and G the gravity matrix. Evaluated without forming a or Gamma, O(n^2) per
+    adjoint-vector part of eq. 2). Hence Q_c = sum_{i>=c} <S_c, (A_i + V_i V_i - G) P_i> with P_i
+    the pseudo-inertia and G the gravity matrix. Evaluated without forming a or Gamma, O(n^2) per
     state; tests check it against ``a @ qdd + einsum(Gamma, qd, qd) + g`` and Pinocchio's rnea.
 
     Returns:
@@ -86,7 +91,7 @@ def inverse_dynamics(
 
 
 def forward_dynamics(a: np.ndarray, Q: np.ndarray, bias: np.ndarray) -> np.ndarray:
-    """Eq. (14): qdd^c = a^{cd} (Q_d - Gamma_{ab,d} qd^a qd^b - g_d), [a^{cd}] = [a_cd]^{-1} (eq. 15).
+    """Eq. (14): qdd^c = a^{cd} (Q_d - Gamma_{ab,d} qd^a qd^b - g_d), [a^{cd}] = [a_cd]^{-1}.
 
     Args:
         a: (..., n, n) metric; Q: (..., n) applied generalized forces;

@@ -15,7 +15,6 @@ from biomech.covariant.rodrigues import cross
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
-
 #: sin(w q + offset) = (1, sin q, cos q)
 _TRIG_W = np.array([0.0, 1.0, 1.0])
 _TRIG_OFFSET = np.array([np.pi / 2, 0.0, np.pi / 2])
@@ -37,7 +36,7 @@ class Placements:
 
     X: np.ndarray
     R: np.ndarray
-    O: np.ndarray
+    O: np.ndarray  # noqa: E741 (the joint points O_i)
     e: np.ndarray
     c: np.ndarray
     e_rev: np.ndarray
@@ -67,7 +66,9 @@ def placements(topo: Topology, q: np.ndarray) -> Placements:
     X = X[..., :n, :, :]
     ec = np.swapaxes(X @ topo.body_vectors, -1, -2)  # (..., n, 3 columns, 4)
     e_rev, c1, e_pri = ec[..., 0, :3], ec[..., 1, :], ec[..., 2, :3]
-    return Placements(X, X[..., :3, :3], X[..., :3, 3], e_rev + e_pri, c1[..., :3], e_rev, e_pri, c1)
+    return Placements(
+        X, X[..., :3, :3], X[..., :3, 3], e_rev + e_pri, c1[..., :3], e_rev, e_pri, c1
+    )
 
 
 def angular_velocities(data: ChainData, topo: Topology, pl: Placements, qd: np.ndarray):
@@ -132,6 +133,8 @@ def adjoint_vector(
     v_P = np.einsum("...kb,...b->...k", T, qd)
     wq = topo.S[body] * qd
     rev = cross(u, P[..., None, :] - pl.O) + cross(pl.e, v_P[..., None, :] - v_O)
-    A_lin = np.einsum("...b,...bk->...k", wq * xib, rev) + np.einsum("...b,...bk->...k", wq * data.xi, u)
+    A_lin = np.einsum("...b,...bk->...k", wq * xib, rev) + np.einsum(
+        "...b,...bk->...k", wq * data.xi, u
+    )
     A_ang = np.einsum("...b,...bk->...k", wq * xib, u)
     return A_lin, A_ang

@@ -90,11 +90,22 @@ class Topology:
         trJ = np.trace(data.J_C, axis1=1, axis2=2)
         Pi = np.zeros((n, 4, 4))
         Pi[:, :3, :3] = (
-            0.5 * trJ[:, None, None] * np.eye(3) - data.J_C
+            0.5 * trJ[:, None, None] * np.eye(3)
+            - data.J_C
             + m[:, None, None] * np.einsum("ik,il->ikl", data.rho, data.rho)
         )
         Pi[:, :3, 3] = Pi[:, 3, :3] = m[:, None] * data.rho
         Pi[:, 3, 3] = m
         half = np.where(np.eye(n, dtype=bool), 0.5, 1.0) * prec
-        return cls(parent, S, prec, comparable, deeper_flat, tuple(jumps),
-                   np.ascontiguousarray(B.reshape(4, n + 1, 16).transpose(1, 0, 2)), V, Pi, half)
+        return cls(
+            parent,
+            S,
+            prec,
+            comparable,
+            deeper_flat,
+            tuple(jumps),
+            np.ascontiguousarray(B.reshape(4, n + 1, 16).transpose(1, 0, 2)),
+            V,
+            Pi,
+            half,
+        )

@@ -83,7 +83,14 @@ class ChainData:
 def rpy_matrix(rpy: np.ndarray) -> np.ndarray:
     """URDF fixed-axis roll-pitch-yaw rotation R = Rz(yaw) Ry(pitch) Rx(roll), shape (3, 3)."""
     r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     return np.array(
         [
             [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
@@ -204,7 +211,8 @@ def parse_urdf(source: str, mimic: str = "error") -> ChainData:
             raise UnsupportedFeatureError(
                 f"joint {jname!r} mimics joint "
                 f"{joint.find('mimic').get('joint')!r}; mimic joints are not supported "
-                "(pass mimic='independent', or --mimic-independent on the command line, to give it its own coordinate as Pinocchio does)"
+                "(pass mimic='independent', or --mimic-independent on the command line, to give "
+                "it its own coordinate as Pinocchio does)"
             )
         p_el, c_el = joint.find("parent"), joint.find("child")
         plink = p_el.get("link") if p_el is not None else None
@@ -308,7 +316,8 @@ def parse_urdf(source: str, mimic: str = "error") -> ChainData:
     )
     parent_O = np.array([O0a[k] if k >= 0 else np.zeros(3) for k in parent_a]).reshape(n, 3)
     link_p = {
-        lname: link_p0[lname] - (O0a[b] if b >= 0 else np.zeros(3)) for lname, b in link_body.items()
+        lname: link_p0[lname] - (O0a[b] if b >= 0 else np.zeros(3))
+        for lname, b in link_body.items()
     }
     return ChainData(
         name=robot.get("name", ""),
