@@ -95,8 +95,10 @@ class CrosscheckReport:
     def table(self) -> str:
         lines = [
             f"crosscheck {self.source}: n = {self.n}, {self.samples} samples, seed {self.seed}",
-            f"{'quantity':<10} {'vs pinocchio':<37} {'max abs':>10} {'max rel':>10} {'tol':>8} "
-            f"{'worst':>5}  ok",
+            (
+                f"{'quantity':<10} {'vs pinocchio':<37} {'max abs':>10} {'max rel':>10} "
+                f"{'tol':>8} {'worst':>5}  ok"
+            ),
         ]
         for qe in self.quantities:
             lines.append(

@@ -61,7 +61,10 @@ def test_point_jacobian_is_derivative_of_position(tree, rng):
         point = rng.normal(size=3) * 0.1
         J = ch.jacobian(q, link, point)
         assert_close(
-            J[:3], _fd(lambda x: ch.position(x, link, point), q), rel=FINITE_DIFF_REL, what=link
+            J[:3],
+            _fd(lambda x, link=link, point=point: ch.position(x, link, point), q),
+            rel=FINITE_DIFF_REL,
+            what=link,
         )
 
 

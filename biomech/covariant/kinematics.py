@@ -36,7 +36,7 @@ class Placements:
 
     X: np.ndarray
     R: np.ndarray
-    O: np.ndarray  # noqa: E741 (the joint points O_i)
+    O: np.ndarray
     e: np.ndarray
     c: np.ndarray
     e_rev: np.ndarray
