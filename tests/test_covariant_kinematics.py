@@ -76,6 +76,20 @@ def test_mass_centre_T_is_derivative_of_mass_centres(tree, rng):
     assert_close(T, np.swapaxes(dC, 1, 2), rel=FINITE_DIFF_REL, what="T_b(i)")
 
 
+def test_mass_centre_velocities_match_pinocchio(tree, rng):
+    """Eq. (7) vs Pinocchio's body velocities taken at the mass centre, in root axes."""
+    ch, model = tree
+    data = model.createData()
+    q, qd = random_state(ch, rng)[:2]
+    v = ch.mass_centre_velocities(q, qd)
+    pin.forwardKinematics(model, data, pinocchio_q(model, ch, q), qd)
+    for i, name in enumerate(ch.joint_names):
+        jid = model.getJointId(name)
+        lever = model.inertias[jid].lever
+        v_local = data.v[jid].linear + np.cross(data.v[jid].angular, lever)
+        assert_close(v[i], data.oMi[jid].rotation @ v_local, what=f"v_C {name}")
+
+
 def test_angular_velocities_match_jacobian_rows_and_pinocchio(tree, rng):
     """Eq. (6) vs the rotational rows of J and vs Pinocchio's body velocities."""
     ch, model = tree

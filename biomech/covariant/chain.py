@@ -117,6 +117,10 @@ class Chain:
         """Eq. (8): T[..., i, b, :] = T_b(i), so that v_Ci = sum_b T_b(i) qd^b (eq. 7)."""
         return _kin.mass_centre_T(self.data, self.topo, self._placements(q))
 
+    def mass_centre_velocities(self, q, qd) -> np.ndarray:
+        """Eq. (7): v_Ci = sum_b T_b(i) qd^b of every body, (..., n, 3), m/s."""
+        return np.einsum("...ibk,...b->...ik", self.mass_centre_T(q), self._vec(qd, "qd"))
+
     def mass_centres(self, q) -> np.ndarray:
         """Mass centres C_i of the bodies (..., n, 3), m."""
         return self._placements(q).c
