@@ -163,7 +163,9 @@ class Chain:
 
     def christoffel_second(self, q) -> np.ndarray:
         """Eq. (15): G2[..., a, b, c] = Gamma^c_{ab}, (..., n, n, n)."""
-        return _chr.christoffel_second(self.metric(q), self.christoffel_first(q))
+        pl = self._placements(q)
+        G1 = _chr.christoffel_first(_chr.metric_derivatives(self.data, self.topo, self._masks, pl))
+        return _chr.christoffel_second(_met.metric(self.data, self.topo, pl), G1)
 
     def coriolis(self, q, qd) -> np.ndarray:
         """C[..., c, a] = sum_b Gamma_{ab,c} qd^b: C @ qd is the velocity term of eq. (9) and

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from biomech.covariant.kinematics import Placements
-from biomech.covariant.spatial import pseudo_inertias, subtree_sums, twists
+from biomech.covariant.spatial import composite_pseudo_inertias, twists
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
@@ -40,7 +40,7 @@ def metric_derivatives(
     """d a_ab / d q^g of the metric of eq. (10), analytically; dM[..., g, a, b], (..., n, n, n)."""
     n = data.n
     S = twists(pl)  # (..., n, 3, 4)
-    Pc = subtree_sums(topo, pseudo_inertias(topo, pl))
+    Pc = composite_pseudo_inertias(topo, pl)
     lead = S.shape[:-3]
     # S_g S_a for all pairs as one product: rows (g, k), columns (a, m)
     SS = S[..., :3].reshape(lead + (3 * n, 3)) @ np.swapaxes(S, -3, -2).reshape(lead + (3, 4 * n))

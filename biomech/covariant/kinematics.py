@@ -20,7 +20,7 @@ _TRIG_W = np.array([0.0, 1.0, 1.0])
 _TRIG_OFFSET = np.array([np.pi / 2, 0.0, np.pi / 2])
 
 
-@dataclass(frozen=True)
+@dataclass
 class Placements:
     """Placements of all bodies at one configuration (root frame).
 
@@ -32,6 +32,8 @@ class Placements:
         c: (..., n, 3) mass centres C_i, m (eq. 3 with the point of interest at C_i).
         e_rev, e_pri: (..., n, 3) xibar_i e_i and xi_i e_i.
         c1: (..., n, 4) homogeneous (C_i, 1).
+        S, P, Pc: twists, pseudo-inertias and their subtree sums at this configuration, filled on
+            first use by :mod:`spatial` (shared by the metric, Gamma and eq. 9 of one state).
     """
 
     X: np.ndarray
@@ -42,6 +44,9 @@ class Placements:
     e_rev: np.ndarray
     e_pri: np.ndarray
     c1: np.ndarray
+    S: np.ndarray | None = None
+    P: np.ndarray | None = None
+    Pc: np.ndarray | None = None
 
 
 def placements(topo: Topology, q: np.ndarray) -> Placements:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from biomech.covariant.kinematics import Placements
-from biomech.covariant.spatial import pseudo_inertias, subtree_sums, twists
+from biomech.covariant.spatial import composite_pseudo_inertias, twists
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
@@ -20,7 +20,7 @@ def metric(data: ChainData, topo: Topology, pl: Placements) -> np.ndarray:
     :mod:`spatial`). Units: kg m^2 (revolute-revolute), kg m (mixed), kg (prismatic).
     """
     S = twists(pl)
-    Y = S @ subtree_sums(topo, pseudo_inertias(topo, pl))  # S_b Pc_b (top rows)
+    Y = S @ composite_pseudo_inertias(topo, pl)  # S_b Pc_b (top rows)
     n = data.n
     U = S.reshape(S.shape[:-3] + (n, 12)) @ np.swapaxes(Y.reshape(Y.shape[:-3] + (n, 12)), -1, -2)
     U = U * topo.half_prec

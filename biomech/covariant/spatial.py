@@ -38,14 +38,25 @@ def twists(pl: Placements) -> np.ndarray:
     The bottom row of a twist is zero, so products S_a S_b and pairings <S_a, Y> only need these
     rows: (S_a S_b)_top = S_a,top[:, :3] @ S_b,top.
     """
-    W = (pl.e_rev @ SKEW).reshape(pl.e.shape + (3,))  # xibar [e^d]
-    v = pl.e_pri - (W @ pl.O[..., None])[..., 0]  # xibar O x e + xi e
-    return np.concatenate([W, v[..., None]], axis=-1)
+    if pl.S is None:
+        W = (pl.e_rev @ SKEW).reshape(pl.e.shape + (3,))  # xibar [e^d]
+        v = pl.e_pri - (W @ pl.O[..., None])[..., 0]  # xibar O x e + xi e
+        pl.S = np.concatenate([W, v[..., None]], axis=-1)
+    return pl.S
 
 
 def pseudo_inertias(topo: Topology, pl: Placements) -> np.ndarray:
     """P_i = X_i P_i^loc X_i^T of every body in the root frame, (..., n, 4, 4)."""
-    return (pl.X @ topo.pseudo_inertia) @ np.swapaxes(pl.X, -1, -2)
+    if pl.P is None:
+        pl.P = (pl.X @ topo.pseudo_inertia) @ np.swapaxes(pl.X, -1, -2)
+    return pl.P
+
+
+def composite_pseudo_inertias(topo: Topology, pl: Placements) -> np.ndarray:
+    """Pc_k = sum_{i >= k} P_i, body k and all its descendants, (..., n, 4, 4)."""
+    if pl.Pc is None:
+        pl.Pc = subtree_sums(topo, pseudo_inertias(topo, pl))
+    return pl.Pc
 
 
 def subtree_sums(topo: Topology, Y: np.ndarray) -> np.ndarray:
