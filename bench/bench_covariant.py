@@ -10,7 +10,7 @@ memory) against a Python loop of Pinocchio calls.
 
 (run from the checkout root).
 
-Prints medians in microseconds and the ratio engine / Pinocchio (< 1: the engine is faster).
+Prints the fastest of several rounds in microseconds and the ratio engine / Pinocchio (< 1: the engine is faster).
 """
 
 from __future__ import annotations
@@ -39,20 +39,21 @@ def model_path(name: str) -> str:
     return str(share / "example-robot-data/robots/human_description/robots/human.urdf")
 
 
-def per_call(fn, repeat: int = 7, target_s: float = 0.05) -> float:
-    """Median time of one call in microseconds."""
+def per_call(fn, repeat: int = 9, target_s: float = 0.03) -> float:
+    """Time of one call in microseconds: the fastest of ``repeat`` rounds (the least disturbed by
+    other processes on a shared machine; both engines are timed the same way)."""
     fn()
     t0 = time.perf_counter()
     fn()
     one = max(time.perf_counter() - t0, 1e-7)
-    number = max(1, int(target_s / one / repeat))
+    number = max(1, int(target_s / one))
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         for _ in range(number):
             fn()
         times.append((time.perf_counter() - t0) / number)
-    return float(np.median(times)) * 1e6
+    return float(np.min(times)) * 1e6
 
 
 def bench_model(name: str, n_batch: int, rng: np.random.Generator) -> list[tuple]:
