@@ -5,7 +5,8 @@ frame placements and Jacobians of every link, the adjoint vector of eq. (2), the
 (eq. 10) vs ``crba``, C(q, qd) vs ``computeCoriolisMatrix``, Gamma_{ab,c} (eq. 11) vs central
 finite differences of ``crba`` and vs ``computeCoriolisMatrix`` at unit velocities, g(q) vs
 ``computeGeneralizedGravity``, the inverse dynamics of eq. (9) vs ``rnea`` and the forward
-dynamics of eq. (14) vs ``aba``. The report gives, per quantity, the
+dynamics of eq. (14) vs ``aba`` (to QDD_TOL: a solve of eq. 14 is only as accurate as
+cond(a) x eps allows). The report gives, per quantity, the
 largest absolute and relative error over the samples and the state where it was worst.
 
 Relative error of one sample: max |engine - pinocchio| / max(max |pinocchio|, FLOOR), FLOOR
@@ -32,10 +33,15 @@ REL_TOL = 1e-9
 FD_REL_TOL = 1e-9
 #: finite-difference step for Gamma, rad or m
 FD_STEP = 1e-3
+#: qdd vs aba: every solve of eq. (14) loses up to cond(a) x eps, and cond(a) reaches 1e9 on the
+#: human models near gimbal lock of their 3-DOF joints (single joints joined by massless links)
+QDD_TOL = 1e-7
 #: scale below which errors count as absolute (same as tests' DYNAMICS_ABS / DYNAMICS_REL)
 FLOOR = 0.1
 
-QUANTITIES = ("placement", "jacobian", "adjoint", "M", "C", "Gamma", "Gamma_C", "g", "tau", "qdd")
+QUANTITIES = (
+    "placement", "jacobian", "adjoint", "M", "C", "Gamma", "Gamma_C", "g", "tau", "qdd",
+)  # fmt: skip
 
 
 @dataclass
@@ -211,11 +217,12 @@ def crosscheck(
         "tau": "rnea",
         "qdd": "aba",
     }
+    default_tol = dict.fromkeys(QUANTITIES, REL_TOL) | {
+        "Gamma": FD_REL_TOL,
+        "qdd": QDD_TOL,
+    }
     errs = {
-        k: QuantityError(
-            k, ref[k], tol=tol if tol is not None else FD_REL_TOL if k == "Gamma" else REL_TOL
-        )
-        for k in QUANTITIES
+        k: QuantityError(k, ref[k], tol=default_tol[k] if tol is None else tol) for k in QUANTITIES
     }
     if not gamma:
         del errs["Gamma"], errs["Gamma_C"]
@@ -253,9 +260,8 @@ def crosscheck(
         errs["tau"].update(
             k, chain.inverse_dynamics(q, qd, qdd), pin.rnea(model, data, qp, qd, qdd), q, qd
         )
-        errs["qdd"].update(
-            k, chain.forward_dynamics(q, qd, Q), pin.aba(model, data, qp, qd, Q), q, qd
-        )
+        qdd_ours, qdd_ref = chain.forward_dynamics(q, qd, Q), pin.aba(model, data, qp, qd, Q)
+        errs["qdd"].update(k, qdd_ours, qdd_ref, q, qd)
     return CrosscheckReport(path, chain.n, samples, seed, list(errs.values()))
 
 

@@ -243,7 +243,9 @@ def test_random_trees_agree_with_pinocchio(tmp_path_factory, seed, n_joints):
     path.write_text(text)
     report = crosscheck(path, samples=2, seed=seed % 1000)
     for qe in report.quantities:
-        limit = tol.FINITE_DIFF_REL if qe.name == "Gamma" else tol.DYNAMICS_REL
+        limit = {"Gamma": tol.FINITE_DIFF_REL, "qdd": tol.ILL_CONDITIONED_REL}.get(
+            qe.name, tol.DYNAMICS_REL
+        )
         assert qe.max_rel <= limit, report.table()
 
 

@@ -17,7 +17,8 @@ def _assert_report(report):
     assert [qe.name for qe in report.quantities] == list(QUANTITIES)
     for qe in report.quantities:
         # Gamma is compared with 5-point differences of crba (truncation ~h^4 = 1e-12)
-        assert qe.max_rel <= tol.DYNAMICS_REL, report.table()
+        limit = tol.ILL_CONDITIONED_REL if qe.name == "qdd" else tol.DYNAMICS_REL
+        assert qe.max_rel <= limit, report.table()
         assert 0 <= qe.worst_sample < report.samples and len(qe.worst_q) == report.n
     assert report.passed
 

@@ -10,6 +10,9 @@ import numpy as np
 DYNAMICS_REL = 1e-9
 #: absolute floor for quantities that are zero in exact arithmetic
 DYNAMICS_ABS = 1e-10
+#: forward dynamics qdd vs aba: bounded by cond(M) x eps, and cond(M) reaches ~1e9 on human models
+#: near gimbal lock of 3-DOF joints made of single joints and massless "virtual" links
+ILL_CONDITIONED_REL = 1e-7
 #: closed-chain / constrained dynamics (KKT solves are less well conditioned)
 CONSTRAINED_REL = 1e-8
 #: central finite differences (step ~1e-6) vs analytic derivatives
