@@ -10,10 +10,16 @@ memory) against a Python loop of Pinocchio calls.
 
 (run from the checkout root).
 
-Prints the fastest of several rounds in microseconds and the ratio engine / Pinocchio (< 1: the engine is faster).
+Prints the fastest of several rounds of process CPU time in microseconds and the ratio engine / Pinocchio (< 1: the engine is faster).
 """
 
 from __future__ import annotations
+
+import os
+
+# one BLAS thread, so that process CPU time is the time of the calls (and fair to Pinocchio)
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 import argparse
 import importlib.metadata
@@ -40,19 +46,20 @@ def model_path(name: str) -> str:
 
 
 def per_call(fn, repeat: int = 9, target_s: float = 0.03) -> float:
-    """Time of one call in microseconds: the fastest of ``repeat`` rounds (the least disturbed by
-    other processes on a shared machine; both engines are timed the same way)."""
+    """CPU time of one call in microseconds: the fastest of ``repeat`` rounds. Process CPU time
+    (single-threaded BLAS) does not count the time the process waits for a core on a shared
+    machine; both engines are timed the same way."""
     fn()
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     fn()
-    one = max(time.perf_counter() - t0, 1e-7)
+    one = max(time.process_time() - t0, 1e-6)
     number = max(1, int(target_s / one))
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for _ in range(number):
             fn()
-        times.append((time.perf_counter() - t0) / number)
+        times.append((time.process_time() - t0) / number)
     return float(np.min(times)) * 1e6
 
 

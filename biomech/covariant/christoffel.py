@@ -25,13 +25,11 @@ from biomech.covariant.urdf import ChainData
 
 
 def derivative_masks(topo: Topology) -> tuple[np.ndarray, np.ndarray]:
-    """Masks (g, a, b) of the two terms of d a_ab / d q^g above (a <= b half, 1/2 on a = b)."""
+    """(below, comparable) of shape (n, n, 1): below[g, a] = 1 for a < g, comparable[g, b] = 1 for
+    g and b on one root path; with half_prec[a, b] they select the two terms of d a_ab / d q^g."""
     n = topo.S.shape[0]
     strict = topo.prec & ~np.eye(n, dtype=bool)
-    w = topo.half_prec
-    m1 = w[None, :, :] * strict.T[:, :, None] * topo.comparable[:, None, :]
-    m2 = w[None, :, :] * strict.T[:, None, :]
-    return m1, m2
+    return strict.T[:, :, None].astype(float), topo.comparable[:, :, None].astype(float)
 
 
 def metric_derivatives(
@@ -51,11 +49,12 @@ def metric_derivatives(
     nd = len(lead)
     W = W.reshape(lead + (n, 3, n, 4)).transpose(tuple(range(nd)) + (nd + 2, nd, nd + 1, nd + 3))
     Wf = W.reshape(lead + (n * n, 12))
-    G1 = np.take(Wf, topo.deeper_flat, axis=-2).reshape(lead + (n, n, 12))  # S_b Pc_{h(g,b)}
-    m1, m2 = masks
-    D = m1 * (Z @ np.swapaxes(G1, -1, -2)) + m2 * (
-        Wf.reshape(lead + (n, n, 12)) @ np.swapaxes(Z, -1, -2)
-    )
+    below, comparable = masks
+    G1 = np.take(Wf, topo.deeper_flat, axis=-2).reshape(lead + (n, n, 12)) * comparable
+    Z = Z * below  # [S_g, S_a] for a < g only
+    # first term: <Z[g, a], G1[g, b]>, second: <W[g, a], Z[g, b]> (needs b < g, carried by Z)
+    D = Z @ np.swapaxes(G1, -1, -2) + Wf.reshape(lead + (n, n, 12)) @ np.swapaxes(Z, -1, -2)
+    D = D * topo.half_prec
     return -(D + np.swapaxes(D, -1, -2))
 
 
@@ -67,7 +66,8 @@ def christoffel_first(dM: np.ndarray) -> np.ndarray:
     Returns:
         (..., n, n, n), symmetric in a, b; units of a per rad (or per m).
     """
-    return 0.5 * (dM + np.einsum("...bca->...abc", dM) - np.einsum("...cab->...abc", dM))
+    # d_b a_ca = dM[b, a, c] (a is symmetric); d_c a_ab = dM[c, a, b]
+    return 0.5 * (dM + np.swapaxes(dM, -3, -2) - np.moveaxis(dM, -3, -1))
 
 
 def christoffel_second(a: np.ndarray, G1: np.ndarray) -> np.ndarray:
