@@ -60,9 +60,7 @@ def tree(name: str, subject: Subject | None = None):
     return BUILDERS[name](subject or DEFAULT_SUBJECT)
 
 
-def build(
-    name: str, height: float | None = None, mass: float | None = None, sex: str = "male"
-) -> str:
+def build(name: str, height: float | None = None, mass: float | None = None, sex: str = "male") -> str:
     """URDF text of model ``name`` for a subject of ``height`` (m), ``mass`` (kg) and ``sex``;
     height and mass default to de Leva's reference subject of that sex."""
     from biomech import __version__
@@ -91,9 +89,7 @@ def urdf_dir() -> Path:
     for candidate in (here / "_urdf", here.parent / "models" / "urdf"):
         if candidate.is_dir():
             return candidate
-    raise URDFError(
-        f"the shipped URDF folder was found neither at {here / '_urdf'} nor at {here.parent / 'models' / 'urdf'}"
-    )
+    raise URDFError(f"the shipped URDF folder was found neither at {here / '_urdf'} nor at {here.parent / 'models' / 'urdf'}")
 
 
 def urdf_path(name: str) -> Path:
@@ -101,9 +97,7 @@ def urdf_path(name: str) -> Path:
     spec(name)
     path = urdf_dir() / f"{name}.urdf"
     if not path.is_file():
-        raise URDFError(
-            f"model {name!r}: its URDF file {path} is missing; regenerate with `biomech build {name} --out {path}`"
-        )
+        raise URDFError(f"model {name!r}: its URDF file {path} is missing; regenerate with `biomech build {name} --out {path}`")
     return path
 
 
@@ -118,16 +112,4 @@ def regenerate(folder: Path | None = None) -> list[Path]:
     return out
 
 
-__all__ = [
-    "DEFAULT_SUBJECT",
-    "REGISTRY",
-    "ModelSpec",
-    "Subject",
-    "build",
-    "names",
-    "regenerate",
-    "spec",
-    "tree",
-    "urdf_dir",
-    "urdf_path",
-]
+__all__ = ["DEFAULT_SUBJECT", "REGISTRY", "ModelSpec", "Subject", "build", "names", "regenerate", "spec", "tree", "urdf_dir", "urdf_path"]

@@ -85,7 +85,6 @@ WINTER_LENGTHS = {
 #: de Leva's reference subjects (his Table 1): stature m, mass kg
 REFERENCE_SUBJECT = {"male": (1.741, 73.0), "female": (1.735, 61.9)}
 
-
 @dataclass(frozen=True)
 class Subject:
     """A person: stature ``height`` (m), body ``mass`` (kg) and ``sex`` ('male' or 'female')."""
@@ -100,9 +99,7 @@ class Subject:
             ("mass", self.mass, MASS_RANGE, "kg"),
         ):
             if not isinstance(value, (int, float)) or not np.isfinite(value):
-                raise SubjectError(
-                    f"subject {name} must be a finite number in {unit}, got {value!r}"
-                )
+                raise SubjectError(f"subject {name} must be a finite number in {unit}, got {value!r}")
             if not lo <= value <= hi:
                 raise SubjectError(
                     f"subject {name} {value:g} {unit} is outside the human range "
@@ -175,7 +172,6 @@ def neck_length(subject: Subject) -> float:
     """Mid-gonion to suprasternale (m): the stature left over by the stacked segments."""
     rows = table(subject.sex)
     stacked = WINTER_LENGTHS["foot_height"] + sum(
-        rows[s].length
-        for s in ("shank", "thigh", "upper_trunk", "middle_trunk", "lower_trunk", "head")
+        rows[s].length for s in ("shank", "thigh", "upper_trunk", "middle_trunk", "lower_trunk", "head")
     )
     return (1.0 - stacked) * subject.height
