@@ -49,3 +49,7 @@ class UnreachableError(BiomechError):
 
 class InfeasibleError(BiomechError):
     """A physical outcome that makes the request impossible (a fall, a pulling foot, no gait)."""
+
+
+class MissingExtraError(BiomechError, ImportError):
+    """An optional dependency that is not installed; the message names the extra to install."""

@@ -1,0 +1,194 @@
+"""What goes into a meshcat scene for a pose and for a trajectory (offline page or live viewer).
+
+Animations use ``meshcat.animation.Animation`` with the clip frame rate 1/dt, so that a key at
+sample index i plays at time i dt (real time); the trajectory is thinned to at most ``fps``
+frames per second. Moving overlays are keyed the same way: the pen trace appears chunk by chunk
+(three.js boolean ``visible`` tracks), arrows move, stretch and hide, the CoM sphere moves.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from biomech.errors import InvalidInputError
+from biomech.viz import overlays as ov
+from biomech.viz.scene import Scene, configuration, frame_camera, require_meshcat, trajectory
+
+#: default upper bound of frames per second written into an animation
+DEFAULT_FPS = 30.0
+#: with ``arrow_scale=None`` the longest arrow is drawn this long (m)
+ARROW_AUTO_LENGTH = 0.5
+#: at most this many poses are sampled to frame the camera on an animation
+CAMERA_SAMPLES = 25
+
+
+def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = None,
+                   arrows: Any = None, com: Any = None, fps: float | None = None,
+                   arrow_scale: float | None = None, overlays: Sequence[Any] = ()) -> None:
+    """Draw ``scene`` moving along ``qs`` (N, nq), step ``dt`` (s), into meshcat ``vis``.
+
+    trace:  (N, 3) world points revealed in step with the motion (point i appears at frame i,
+            e.g. the pen tip), or (M, 3) with M != N drawn whole from the start.
+    arrows: N lists of (origin, vector) pairs (world, any count per frame, e.g. ground reaction
+            forces at the centres of pressure), drawn at ``arrow_scale`` metres per unit of the
+            vector; ``None`` scales the longest to ARROW_AUTO_LENGTH.
+    com:    (N, 3) centre of mass per frame, drawn as a moving sphere.
+    fps:    most frames per second written (default 30); playback is real time.
+    overlays: static :mod:`biomech.viz.overlays` objects drawn at qs[0].
+
+    The animation plays once and stays on its last frame.
+    """
+    meshcat = require_meshcat()
+    Q = trajectory(scene.pin, qs)
+    n = len(Q)
+    idx = sample_indices(n, float(dt), fps)
+    items = ov.check_overlays(overlays)
+    anim = meshcat.animation.Animation(default_framerate=1.0 / float(dt))
+    scene.draw(vis)
+    scene.show(vis, Q[0])
+    for i in idx:
+        for node, M in scene.rigid_placements(Q[i]).items():
+            _pose_keys(anim, vis, node, i, M.translation, _quat_xyzw(M.rotation))
+    step = max(1, len(idx) // CAMERA_SAMPLES)
+    pts = [scene.extent_points(Q[i]) for i in idx[::step] + [idx[-1]]]
+    for item in items:
+        item.draw(vis, scene, Q[0])
+        pts.append(np.asarray(item.extent(scene, Q[0]), dtype=float).reshape(-1, 3))
+    if trace is not None:
+        pts.append(_draw_trace(meshcat, vis, anim, ov.points3(trace, "trace"), idx, n))
+    if com is not None:
+        pts.append(_draw_com(meshcat, vis, anim, ov.points3(com, "com"), idx, n))
+    if arrows is not None:
+        pts.append(_draw_arrows(vis, anim, _arrow_lists(arrows, n), idx, arrow_scale))
+    frame_camera(vis, np.vstack(pts))
+    vis.set_animation(anim, play=True, repetitions=1)
+
+
+def draw_pose(vis: Any, scene: Scene, q: Any, overlays: Sequence[Any] = ()) -> None:
+    """Draw ``scene`` at configuration q (nq,) with ``overlays`` and frame the camera on both."""
+    qv = configuration(scene.pin, q)
+    items = ov.check_overlays(overlays)
+    scene.draw(vis)
+    scene.show(vis, qv)
+    pts = [scene.extent_points(qv)]
+    for item in items:
+        item.draw(vis, scene, qv)
+        pts.append(np.asarray(item.extent(scene, qv), dtype=float).reshape(-1, 3))
+    frame_camera(vis, np.vstack(pts))
+
+
+def sample_indices(n: int, dt: float, fps: float | None) -> list[int]:
+    """Indices of the samples written: every s-th, s = max(1, round(1 / (dt fps))), plus the
+    last one, so that playback stays real time at no more than ~fps frames per second."""
+    rate = DEFAULT_FPS if fps is None else fps
+    if not (np.isfinite(dt) and dt > 0):
+        raise InvalidInputError(f"dt must be a positive number of seconds, got {dt}")
+    if not (np.isfinite(rate) and rate > 0):
+        raise InvalidInputError(f"fps must be a positive number of frames per second, got {fps}")
+    stride = max(1, int(round(1.0 / (dt * rate))))
+    idx = list(range(0, n, stride))
+    if idx[-1] != n - 1:
+        idx.append(n - 1)
+    return idx
+
+
+def _key(anim: Any, vis: Any, path: str, frame: int, prop: str, jstype: str, value: Any) -> None:
+    anim.at_frame(vis[path], frame).set_property(prop, jstype, value)
+
+
+def _pose_keys(anim: Any, vis: Any, path: str, frame: int, position: Any, quat: Any) -> None:
+    _key(anim, vis, path, frame, "position", "vector3", [float(x) for x in position])
+    _key(anim, vis, path, frame, "quaternion", "quaternion", [float(x) for x in quat])
+
+
+def _arrow_lists(arrows: Any, n: int) -> list[list[tuple[np.ndarray, np.ndarray]]]:
+    if len(arrows) != n:
+        raise InvalidInputError(f"arrows must give one list per frame ({n}), got {len(arrows)}")
+    out = []
+    for i, frame in enumerate(arrows):
+        pairs = []
+        for pair in frame:
+            if len(pair) != 2:
+                raise InvalidInputError(f"arrows[{i}] entries must be (origin, vector) pairs")
+            pairs.append((ov.points3(pair[0], f"arrows[{i}] origin")[0],
+                          ov.points3(pair[1], f"arrows[{i}] vector")[0]))
+        out.append(pairs)
+    return out
+
+
+def _quat_xyzw(R: np.ndarray) -> list[float]:
+    """Unit quaternion of rotation R in three.js order (x, y, z, w)."""
+    return [float(c) for c in pin.Quaternion(np.asarray(R)).coeffs()]
+
+
+def _draw_trace(meshcat: Any, vis: Any, anim: Any, P: np.ndarray, idx: list[int],
+                n: int) -> np.ndarray:
+    """Trace drawn whole (len != n) or as one chunk per written frame, visible from its frame."""
+    if len(P) != n or len(idx) == 1:
+        vis["overlays/trace"].set_object(ov.polyline_object(meshcat, P, ov.TRACE_RGB, 0.002))
+        return P
+    for j in range(1, len(idx)):
+        node = f"overlays/trace/{j:05d}"
+        chunk = P[idx[j - 1]: idx[j] + 1]
+        vis[node].set_object(ov.polyline_object(meshcat, chunk, ov.TRACE_RGB, 0.002))
+        vis[node].set_property("visible", False)
+        _key(anim, vis, node, 0, "visible", "boolean", False)
+        _key(anim, vis, node, idx[j], "visible", "boolean", True)
+    return P
+
+
+def _draw_com(meshcat: Any, vis: Any, anim: Any, C: np.ndarray, idx: list[int],
+              n: int) -> np.ndarray:
+    if len(C) != n:
+        raise InvalidInputError(f"com must have one point per frame: shape ({n}, 3), got "
+                                f"{C.shape}")
+    mg = meshcat.geometry
+    node = "overlays/com"
+    vis[node].set_object(mg.Sphere(0.025), mg.MeshPhongMaterial(color=ov.rgb_int(ov.COM_RGB)))
+    vis[node].set_transform(ov.trs_matrix(C[0], np.array([0, 0, 0, 1.0]), np.ones(3)))
+    for i in idx:
+        _key(anim, vis, node, i, "position", "vector3", [float(x) for x in C[i]])
+    return C
+
+
+def _draw_arrows(vis: Any, anim: Any, frames: list, idx: list[int],
+                 arrow_scale: float | None) -> np.ndarray:
+    """One arrow slot per simultaneous arrow; a slot is hidden in frames with fewer arrows."""
+    longest = max((float(np.linalg.norm(v)) for f in frames for _, v in f), default=0.0)
+    if arrow_scale is None:
+        scale = ARROW_AUTO_LENGTH / longest if longest > 0 else 1.0
+    elif np.isfinite(arrow_scale) and arrow_scale > 0:
+        scale = float(arrow_scale)
+    else:
+        raise InvalidInputError(f"arrow_scale must be a positive number, got {arrow_scale}")
+    slots = max((len(f) for f in frames), default=0)
+    radius = 0.008
+    pts = [np.zeros((0, 3))]
+    for k in range(slots):
+        base = f"overlays/arrows/{k}"
+        ov.create_arrow(vis, base, ov.ARROW_RGB, radius)
+        for n_written, i in enumerate(idx):
+            shown = k < len(frames[i]) and np.linalg.norm(frames[i][k][1]) > 0
+            if n_written == 0:
+                vis[base].set_property("visible", bool(shown))
+            _key(anim, vis, base, i, "visible", "boolean", bool(shown))
+            if not shown:
+                continue
+            o, v = frames[i][k]
+            parts = ov.arrow_parts(o, scale * v, radius)
+            for child, (p, quat, s) in parts.items():
+                node = f"{base}/{child}" if child else base
+                if n_written == 0 or not _has_track(anim, vis, node):
+                    vis[node].set_transform(ov.trs_matrix(p, quat, s))
+                _pose_keys(anim, vis, node, i, p, quat)
+                _key(anim, vis, node, i, "scale", "vector3", [float(x) for x in s])
+            pts.append(np.array([o, o + scale * v]))
+    return np.vstack(pts)
+
+
+def _has_track(anim: Any, vis: Any, node: str) -> bool:
+    return vis[node].path in anim.clips

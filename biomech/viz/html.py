@@ -1,0 +1,145 @@
+"""Self-contained offline HTML pages of a pose and of an animation (no server, no network).
+
+meshcat's server turns its scene tree into a static page (``Visualizer.static_html``): the
+viewer's JavaScript inlined, then one base64 msgpack command per tree node. :class:`SceneRecorder`
+is a meshcat *window* that keeps that tree in memory and writes the same page, so exporting needs
+no server subprocess and no port; the tests check that both pages are identical.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from biomech.errors import InvalidInputError
+from biomech.viz.atomic import write_text_atomic
+from biomech.viz.drawing import draw_animation, draw_pose
+from biomech.viz.scene import Scene, require_meshcat
+
+_PAGE = """
+                <!DOCTYPE html>
+                <html>
+                    <head> <meta charset=utf-8> <title>MeshCat</title> </head>
+                    <body>
+                        <div id="meshcat-pane">
+                        </div>
+                        <script>
+                            {mainminjs}
+                        </script>
+                        <script>
+                            var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+                            {commands}
+                        </script>
+                         <style>
+                            body {{margin: 0; }}
+                            #meshcat-pane {{
+                                width: 100vw;
+                                height: 100vh;
+                                overflow: hidden;
+                            }}
+                        </style>
+                        <script id="embedded-json"></script>
+                    </body>
+                </html>
+            """
+
+
+class SceneRecorder:
+    """A meshcat window that records the scene tree instead of sending it to a server.
+
+    Use as ``meshcat.Visualizer(window=SceneRecorder())``; ``get_scene()`` (called by
+    ``Visualizer.static_html()``) returns the page meshcat's own server would return.
+    """
+
+    server_proc = None
+
+    def __init__(self) -> None:
+        from meshcat.servers.tree import SceneTree
+
+        self.tree = SceneTree()
+
+    def send(self, command: Any) -> None:
+        """Apply one meshcat command to the tree, exactly as ``meshcat.servers.zmqserver``."""
+        import umsgpack
+        from meshcat.servers.tree import SceneTree, find_node
+
+        data = command.lower()
+        path = [p for p in data["path"].split("/") if p]
+        packed = umsgpack.packb(data)
+        kind = data["type"]
+        if kind == "set_transform":
+            find_node(self.tree, path).transform = packed
+        elif kind == "set_object":
+            find_node(self.tree, path).object = packed
+            find_node(self.tree, path).properties = []
+        elif kind == "set_property":
+            find_node(self.tree, path).properties.append(packed)
+        elif kind == "set_animation":
+            find_node(self.tree, path).animation = packed
+        elif kind == "delete":
+            if path:
+                parent = find_node(self.tree, path[:-1])
+                parent.pop(path[-1], None)
+            else:
+                self.tree = SceneTree()
+        else:
+            raise InvalidInputError(f"meshcat command {kind!r} cannot be recorded offline")
+
+    def get_scene(self) -> str:
+        """The self-contained HTML page of the recorded scene."""
+        from meshcat.servers.tree import walk
+        from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
+
+        commands = ""
+        for node in walk(self.tree):
+            if node.object is not None:
+                commands += create_command(node.object)
+            for p in node.properties:
+                commands += create_command(p)
+            if node.transform is not None:
+                commands += create_command(node.transform)
+            if node.animation is not None:
+                commands += create_command(node.animation)
+        js = Path(VIEWER_ROOT, "main.min.js").read_text(encoding="utf-8")
+        return _PAGE.format(mainminjs=js, commands=commands)
+
+
+def offline_visualizer() -> Any:
+    """A ``meshcat.Visualizer`` drawing into a fresh :class:`SceneRecorder`."""
+    meshcat = require_meshcat()
+    return meshcat.Visualizer(window=SceneRecorder())
+
+
+def pose_html(model: Any, q: Any, path: str | os.PathLike, *,
+              overlays: Sequence[Any] = ()) -> Path:
+    """Write a self-contained HTML page of ``model`` at configuration ``q`` (nq,) to ``path``.
+
+    ``overlays`` are :mod:`biomech.viz.overlays` objects drawn at q (pen trace, arrows, CoM,
+    joint axes). The camera frames the body and the overlays. The file is written atomically.
+    """
+    vis = offline_visualizer()
+    draw_pose(vis, Scene(model), q, overlays)
+    return write_text_atomic(path, vis.static_html())
+
+
+
+
+def animation_html(model: Any, qs: Any, dt: float, path: str | os.PathLike, *,
+                   trace: Any = None, arrows: Any = None, com: Any = None,
+                   fps: float | None = None, arrow_scale: float | None = None,
+                   overlays: Sequence[Any] = ()) -> Path:
+    """Write a self-contained HTML animation of ``model`` along ``qs`` (N, nq), step ``dt`` (s).
+
+    The keyword arguments are those of :func:`biomech.viz.drawing.draw_animation` (pen trace,
+    per-frame arrows and CoM, frame rate, arrow scale, static overlays). The file is written
+    atomically; returns its path.
+    """
+    scene = Scene(model)
+    vis = offline_visualizer()
+    draw_animation(vis, scene, qs, dt, trace=trace, arrows=arrows, com=com, fps=fps,
+                   arrow_scale=arrow_scale, overlays=overlays)
+    return write_text_atomic(path, vis.static_html())

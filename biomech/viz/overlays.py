@@ -1,0 +1,266 @@
+"""Things drawn over a model: the pen trace, ground-reaction arrows, the CoM and the joint axes.
+
+Every overlay is a small frozen dataclass in world coordinates (metres, x anterior, y left, z up)
+with ``draw(vis, scene, q)`` (create and place its meshcat nodes under ``overlays/<name>``) and
+``extent(scene, q)`` ((K, 3) points the camera must keep in view). The same geometry helpers build the
+per-frame tracks of :func:`biomech.viz.animation_html`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from biomech.errors import InvalidInputError
+from biomech.viz.scene import Scene, configuration, require_meshcat, rgb_int
+
+#: pen trace colour (pure red, unlit, so that screenshots can count its pixels)
+TRACE_RGB = (1.0, 0.0, 0.0)
+#: ground-reaction arrow colour
+ARROW_RGB = (0.1, 0.85, 0.2)
+#: centre-of-mass marker colour
+COM_RGB = (1.0, 0.85, 0.0)
+#: revolute joint axis colour / prismatic joint axis colour
+REVOLUTE_AXIS_RGB = (1.0, 0.5, 0.0)
+PRISMATIC_AXIS_RGB = (0.0, 0.8, 1.0)
+#: head of an arrow: length and radius as multiples of the shaft radius
+HEAD_LENGTH = 6.0
+HEAD_RADIUS = 2.5
+
+
+def points3(points: Any, what: str) -> np.ndarray:
+    """Check and return an array of shape (N, 3) of finite world points."""
+    arr = np.asarray(points, dtype=float)
+    if arr.ndim == 1 and arr.shape == (3,):
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 1:
+        raise InvalidInputError(f"{what} must have shape (N, 3) with N >= 1, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{what} has non-finite entries")
+    return arr
+
+
+def tube_mesh(meshcat: Any, points: np.ndarray, radius: float, sides: int = 6) -> Any:
+    """Triangle mesh of a polyline drawn as one open prism of ``radius`` per segment."""
+    verts, faces = [], []
+    for a, b in zip(points[:-1], points[1:]):
+        t = b - a
+        length = np.linalg.norm(t)
+        if length == 0.0:
+            continue
+        t = t / length
+        helper = np.array([0.0, 0.0, 1.0]) if abs(t[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        n1 = np.cross(t, helper)
+        n1 /= np.linalg.norm(n1)
+        n2 = np.cross(t, n1)
+        base = len(verts)
+        for k in range(sides):
+            phi = 2 * np.pi * k / sides
+            off = radius * (np.cos(phi) * n1 + np.sin(phi) * n2)
+            verts += [a + off, b + off]
+        for k in range(sides):
+            i0, i1 = base + 2 * k, base + 2 * ((k + 1) % sides)
+            faces += [[i0, i1, i1 + 1], [i0, i1 + 1, i0 + 1]]
+    if not faces:  # a single point or a zero-length polyline: a tiny octahedron
+        c = points[0]
+        verts = [c + radius * e for e in np.vstack([np.eye(3), -np.eye(3)])]
+        faces = [[0, 1, 2], [3, 4, 5], [0, 4, 2], [3, 1, 5], [0, 1, 5], [3, 4, 2], [0, 4, 5],
+                 [3, 1, 2]]
+    return meshcat.geometry.TriangularMeshGeometry(np.array(verts), np.array(faces))
+
+
+def polyline_object(meshcat: Any, points: np.ndarray, rgb: tuple, radius: float) -> Any:
+    """A polyline: a 1-pixel line if radius == 0, else an unlit tube of that radius (m)."""
+    mg = meshcat.geometry
+    material = mg.MeshBasicMaterial(color=rgb_int(rgb))
+    if radius > 0.0:
+        return mg.Mesh(tube_mesh(meshcat, points, radius), material)
+    return mg.Line(mg.PointsGeometry(points.T), mg.LineBasicMaterial(color=rgb_int(rgb)))
+
+
+def arrow_parts(origin: np.ndarray, vector: np.ndarray, radius: float) -> dict[str, tuple]:
+    """Position, quaternion (x, y, z, w) and scale of the nodes of an arrow from origin to
+    origin + vector.
+
+    The base node sits at ``origin`` with its local y axis along the vector (three.js cylinders
+    are along y); child ``shaft`` is a unit-height cylinder scaled to the shaft length, child
+    ``head`` a cone of height HEAD_LENGTH * radius, shrunk for arrows shorter than two heads.
+    """
+    L = float(np.linalg.norm(vector))
+    y = np.array([0.0, 1.0, 0.0])
+    u = vector / L if L > 0 else y
+    quat = pin.Quaternion.FromTwoVectors(y, u).coeffs()  # x, y, z, w
+    h = HEAD_LENGTH * radius
+    s = min(1.0, L / (2 * h)) if h > 0 else 1.0
+    Ls = max(L - s * h, 1e-9)
+    return {
+        "": (np.asarray(origin, float), quat, np.ones(3)),
+        "shaft": (np.array([0.0, Ls / 2, 0.0]), np.array([0, 0, 0, 1.0]), np.array([1, Ls, 1.0])),
+        "head": (np.array([0.0, Ls + s * h / 2, 0.0]), np.array([0, 0, 0, 1.0]), np.full(3, s)),
+    }
+
+
+def trs_matrix(position: np.ndarray, quat_xyzw: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """4x4 matrix T = [R diag(scale), position; 0, 1] from translation, quaternion and scale."""
+    x, y, z, w = quat_xyzw
+    R = pin.Quaternion(w, x, y, z).toRotationMatrix()
+    T = np.eye(4)
+    T[:3, :3] = R * np.asarray(scale, float)[None, :]
+    T[:3, 3] = position
+    return T
+
+
+def create_arrow(vis: Any, path: str, rgb: tuple, radius: float) -> None:
+    """Create the shaft and head objects of an arrow at meshcat ``path`` (placed later)."""
+    mg = require_meshcat().geometry
+    material = mg.MeshPhongMaterial(color=rgb_int(rgb))
+    vis[f"{path}/shaft"].set_object(mg.Cylinder(1.0, radius), material)
+    vis[f"{path}/head"].set_object(
+        mg.Cylinder(HEAD_LENGTH * radius, radiusTop=0.0, radiusBottom=HEAD_RADIUS * radius),
+        material,
+    )
+
+
+@dataclass(frozen=True)
+class Polyline:
+    """A world polyline (N, 3), e.g. the pen trace, drawn whole. ``radius`` 0: 1-pixel line."""
+
+    points: Any
+    rgb: tuple = TRACE_RGB
+    radius: float = 0.002
+    name: str = "trace"
+
+    def draw(self, vis: Any, scene: Scene, q: Any) -> None:
+        meshcat = require_meshcat()
+        pts = points3(self.points, "polyline points")
+        vis[f"overlays/{self.name}"].set_object(polyline_object(meshcat, pts, self.rgb,
+                                                                self.radius))
+
+    def extent(self, scene: Scene, q: Any) -> np.ndarray:
+        return points3(self.points, "polyline points")
+
+
+@dataclass(frozen=True)
+class Arrow:
+    """An arrow from ``origin`` to ``origin + vector`` (world metres), e.g. a ground reaction
+    drawn at ``scale`` metres per newton by the caller."""
+
+    origin: Any
+    vector: Any
+    rgb: tuple = ARROW_RGB
+    radius: float = 0.008
+    name: str = "arrow"
+
+    def draw(self, vis: Any, scene: Scene, q: Any) -> None:
+        o = points3(self.origin, "arrow origin")[0]
+        v = points3(self.vector, "arrow vector")[0]
+        path = f"overlays/{self.name}"
+        create_arrow(vis, path, self.rgb, self.radius)
+        for child, (p, quat, s) in arrow_parts(o, v, self.radius).items():
+            vis[f"{path}/{child}" if child else path].set_transform(trs_matrix(p, quat, s))
+
+    def extent(self, scene: Scene, q: Any) -> np.ndarray:
+        o = points3(self.origin, "arrow origin")[0]
+        return np.array([o, o + points3(self.vector, "arrow vector")[0]])
+
+
+@dataclass(frozen=True)
+class Marker:
+    """A sphere of ``radius`` (m) at a world point, e.g. a given centre of mass."""
+
+    point: Any
+    rgb: tuple = COM_RGB
+    radius: float = 0.025
+    name: str = "marker"
+
+    def draw(self, vis: Any, scene: Scene, q: Any) -> None:
+        mg = require_meshcat().geometry
+        p = points3(self.point, "marker point")[0]
+        node = vis[f"overlays/{self.name}"]
+        node.set_object(mg.Sphere(self.radius), mg.MeshPhongMaterial(color=rgb_int(self.rgb)))
+        node.set_transform(trs_matrix(p, np.array([0, 0, 0, 1.0]), np.ones(3)))
+
+    def extent(self, scene: Scene, q: Any) -> np.ndarray:
+        return points3(self.point, "marker point")
+
+
+@dataclass(frozen=True)
+class CenterOfMass:
+    """The model's centre of mass at q, c = sum_i m_i c_i / sum_i m_i (pinocchio.centerOfMass),
+    drawn as a :class:`Marker`."""
+
+    rgb: tuple = COM_RGB
+    radius: float = 0.025
+    name: str = "com"
+
+    def com(self, scene: Scene, q: Any) -> np.ndarray:
+        qv = configuration(scene.pin, q)
+        total = sum(inertia.mass for inertia in scene.pin.inertias)
+        if not total > 0:
+            raise InvalidInputError("the model has no mass, so it has no centre of mass to draw")
+        return np.array(pin.centerOfMass(scene.pin, scene.data, qv))
+
+    def draw(self, vis: Any, scene: Scene, q: Any) -> None:
+        Marker(self.com(scene, q), self.rgb, self.radius, self.name).draw(vis, scene, q)
+
+    def extent(self, scene: Scene, q: Any) -> np.ndarray:
+        return self.com(scene, q)[None, :]
+
+
+@dataclass(frozen=True)
+class JointAxes:
+    """Every 1-DOF joint axis at q: a segment of ``length`` (m) centred on the joint origin
+    along the world axis oR_i S_i (S_i the joint's motion subspace, angular part for revolute,
+    linear part for prismatic joints). Free-flyer and planar joints are left out."""
+
+    length: float = 0.12
+    name: str = "joint_axes"
+    skip: tuple = field(default=("JointModelFreeFlyer", "JointModelPlanar"))
+
+    def segments(self, scene: Scene, q: Any) -> dict[str, np.ndarray]:
+        """{'revolute': (2K, 3), 'prismatic': (2K', 3)} segment end points in the world."""
+        model, data = scene.pin, scene.data
+        qv = configuration(model, q)
+        pin.computeJointJacobians(model, data, qv)
+        out: dict[str, list] = {"revolute": [], "prismatic": []}
+        for i in range(1, model.njoints):
+            joint = model.joints[i]
+            if joint.shortname() in self.skip:
+                continue
+            J = pin.getJointJacobian(model, data, i, pin.ReferenceFrame.LOCAL)
+            oMi = data.oMi[i]
+            for col in range(joint.idx_v, joint.idx_v + joint.nv):
+                lin, ang = J[:3, col], J[3:, col]
+                kind, axis = ("revolute", ang) if np.linalg.norm(ang) > 0 else ("prismatic", lin)
+                a = oMi.rotation @ axis
+                a = a / np.linalg.norm(a)
+                out[kind] += [oMi.translation - 0.5 * self.length * a,
+                              oMi.translation + 0.5 * self.length * a]
+        return {k: np.array(v).reshape(-1, 3) for k, v in out.items()}
+
+    def draw(self, vis: Any, scene: Scene, q: Any) -> None:
+        mg = require_meshcat().geometry
+        colours = {"revolute": REVOLUTE_AXIS_RGB, "prismatic": PRISMATIC_AXIS_RGB}
+        for kind, seg in self.segments(scene, q).items():
+            if len(seg):
+                vis[f"overlays/{self.name}/{kind}"].set_object(mg.LineSegments(
+                    mg.PointsGeometry(seg.T), mg.LineBasicMaterial(color=rgb_int(colours[kind]))))
+
+    def extent(self, scene: Scene, q: Any) -> np.ndarray:
+        seg = [s for s in self.segments(scene, q).values() if len(s)]
+        return np.vstack(seg) if seg else np.zeros((0, 3))
+
+
+def check_overlays(overlays: Any) -> list[Any]:
+    """Return ``overlays`` as a list after checking that each one can be drawn."""
+    items = list(overlays)
+    for item in items:
+        if not (hasattr(item, "draw") and hasattr(item, "extent")):
+            raise InvalidInputError(
+                f"overlay {item!r} cannot be drawn; use biomech.viz.overlays.Polyline, Arrow, "
+                f"Marker, CenterOfMass or JointAxes"
+            )
+    return items

@@ -1,0 +1,263 @@
+"""A meshcat scene of a Pinocchio model: one node per visual geometry, placed at a configuration q.
+
+The model is either a :class:`biomech.Model` (anything with ``.pin``, a ``pinocchio.Model``, and
+``.visual``, the ``pinocchio.GeometryModel`` of the URDF visuals) or a pair
+``(pin_model, visual_model)``. Placements come from Pinocchio's forward kinematics,
+
+    oMg(q) = oMi(q) * iMg,
+
+the world placement of geometry g attached to joint i (``pinocchio.updateGeometryPlacements``).
+meshcat draws in the same world frame as the models (x anterior, y left, z up, metres).
+
+meshcat is the optional extra ``viz``; it is imported here, inside the functions that need it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from biomech.errors import InvalidInputError, MissingExtraError
+
+#: meshcat path under which the model's geometries are drawn
+ROOT = "biomech"
+#: plain background (RGB in [0, 1]) so that the body and the overlays stand out
+BACKGROUND_RGB = (0.16, 0.18, 0.22)
+#: direction from the target to the camera in the world frame (anterior, right, above)
+CAMERA_DIRECTION = (1.0, -0.55, 0.35)
+#: vertical field of view of meshcat's default perspective camera, degrees
+CAMERA_FOV_DEG = 75.0
+
+
+def require_meshcat() -> Any:
+    """Import and return the ``meshcat`` package, or raise :class:`MissingExtraError`."""
+    try:
+        import meshcat
+        import meshcat.animation  # noqa: F401
+        import meshcat.geometry  # noqa: F401
+    except ImportError as exc:
+        raise MissingExtraError(
+            f'meshcat is not installed ({exc}); install the viewer extra: pip install "biomech[viz]"'
+        ) from exc
+    return meshcat
+
+
+def model_pair(model: Any) -> tuple[pin.Model, pin.GeometryModel]:
+    """Return ``(pin_model, visual_model)`` from a :class:`biomech.Model` or from such a pair."""
+    if isinstance(model, tuple) and len(model) == 2:
+        pin_model, visual = model
+    elif hasattr(model, "pin") and hasattr(model, "visual"):
+        pin_model, visual = model.pin, model.visual
+    else:
+        raise InvalidInputError(
+            f"expected a biomech.Model or a pair (pinocchio.Model, pinocchio.GeometryModel), "
+            f"got {type(model).__name__}"
+        )
+    if not isinstance(pin_model, pin.Model) or not isinstance(visual, pin.GeometryModel):
+        raise InvalidInputError(
+            f"expected (pinocchio.Model, pinocchio.GeometryModel), got "
+            f"({type(pin_model).__name__}, {type(visual).__name__})"
+        )
+    return pin_model, visual
+
+
+def joint_names(pin_model: pin.Model) -> list[str]:
+    """Names of the joints that carry coordinates, in the order of q (``universe`` left out)."""
+    return [name for name, j in zip(pin_model.names, pin_model.joints) if j.nq > 0]
+
+
+def configuration(pin_model: pin.Model, q: Any) -> np.ndarray:
+    """Check and return q as a float array of shape (nq,)."""
+    arr = np.asarray(q, dtype=float)
+    if arr.ndim != 1 or arr.shape[0] != pin_model.nq:
+        raise InvalidInputError(
+            f"q must have nq = {pin_model.nq} entries, got shape {arr.shape}; "
+            f"joints (in order): {', '.join(joint_names(pin_model)) or 'none'}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"q has non-finite entries: {arr}")
+    return arr
+
+
+def trajectory(pin_model: pin.Model, qs: Any) -> np.ndarray:
+    """Check and return a trajectory as a float array of shape (N, nq), N >= 1."""
+    arr = np.asarray(qs, dtype=float)
+    if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] != pin_model.nq:
+        raise InvalidInputError(
+            f"qs must have shape (N, nq) with N >= 1 and nq = {pin_model.nq}, got {arr.shape}; "
+            f"joints (in order): {', '.join(joint_names(pin_model)) or 'none'}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError("qs has non-finite entries")
+    return arr
+
+
+def rgb_int(rgb: Sequence[float]) -> int:
+    """Colour (r, g, b) in [0, 1] as the integer 0xRRGGBB that three.js materials take."""
+    r, g, b = (int(round(255 * min(max(float(c), 0.0), 1.0))) for c in rgb[:3])
+    return (r << 16) | (g << 8) | b
+
+
+def _geometry_object(meshcat: Any, gobj: pin.GeometryObject) -> Any:
+    """The meshcat geometry of one Pinocchio geometry object (its own frame, before meshScale)."""
+    import coal
+
+    mg = meshcat.geometry
+    shape = gobj.geometry
+    if isinstance(shape, coal.Box):
+        return mg.Box([float(x) for x in 2.0 * shape.halfSide])
+    if isinstance(shape, coal.Sphere):
+        return mg.Sphere(float(shape.radius))
+    if isinstance(shape, coal.Ellipsoid):
+        return mg.Ellipsoid([float(x) for x in shape.radii])
+    if isinstance(shape, coal.Cylinder):
+        return _z_cylinder(mg, 2.0 * float(shape.halfLength), float(shape.radius))
+    if isinstance(shape, coal.Capsule):
+        return _capsule_mesh(mg, 2.0 * float(shape.halfLength), float(shape.radius))
+    path = gobj.meshPath
+    suffix = path.rsplit(".", 1)[-1].lower() if "." in path else ""
+    if suffix == "stl":
+        return mg.StlMeshGeometry.from_file(path)
+    if suffix == "obj":
+        return mg.ObjMeshGeometry.from_file(path)
+    if suffix == "dae":
+        return mg.DaeMeshGeometry.from_file(path)
+    raise InvalidInputError(
+        f"visual geometry {gobj.name!r} of type {type(shape).__name__} (mesh {path!r}) cannot be "
+        f"drawn; supported: box, sphere, ellipsoid, cylinder, capsule, .stl/.obj/.dae meshes"
+    )
+
+
+def _z_cylinder(mg: Any, height: float, radius: float) -> Any:
+    """A cylinder along its local z axis (URDF convention; three.js cylinders are along y)."""
+    cyl = mg.Cylinder(height, radius)
+    # rotation by +90 deg about x, written column-major because meshcat flattens row-major
+    # and three.js reads the flat list column-major
+    R = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0], [0, -1.0, 0, 0], [0, 0, 0, 1.0]])
+    cyl.intrinsic_transform = lambda: R
+    return cyl
+
+
+def _capsule_mesh(mg: Any, height: float, radius: float, n: int = 24, m: int = 8) -> Any:
+    """Triangle mesh of a capsule along local z: a cylinder of ``height`` capped by hemispheres."""
+    rings = []  # (z, r) from bottom pole to top pole
+    for k in range(m + 1):
+        a = -np.pi / 2 + (np.pi / 2) * k / m
+        rings.append((-height / 2 + radius * np.sin(a), radius * np.cos(a)))
+    for k in range(m + 1):
+        a = (np.pi / 2) * k / m
+        rings.append((height / 2 + radius * np.sin(a), radius * np.cos(a)))
+    phi = 2 * np.pi * np.arange(n) / n
+    vertices = np.array([[r * np.cos(p), r * np.sin(p), z] for z, r in rings for p in phi])
+    faces = []
+    for i in range(len(rings) - 1):
+        for j in range(n):
+            a, b = i * n + j, i * n + (j + 1) % n
+            c, d = a + n, b + n
+            faces += [[a, b, d], [a, d, c]]
+    return mg.TriangularMeshGeometry(vertices, np.array(faces))
+
+
+def homogeneous(M: pin.SE3, scale: Iterable[float] = (1.0, 1.0, 1.0)) -> np.ndarray:
+    """4x4 matrix of placement M with the geometry's meshScale applied to its columns."""
+    T = np.array(M.homogeneous, dtype=float)
+    T[:3, :3] = T[:3, :3] * np.asarray(list(scale), dtype=float)[None, :]
+    return T
+
+
+class Scene:
+    """The geometries of one model as meshcat nodes ``ROOT/visuals/<geometry name>``.
+
+    ``draw(vis)`` creates the objects once; ``placements(q)`` gives every node's 4x4 world
+    matrix at q; ``show(vis, q)`` sends them. The same Scene serves a live server, an offline
+    HTML export and an animation.
+    """
+
+    def __init__(self, model: Any, root: str = ROOT):
+        self.pin, self.visual = model_pair(model)
+        self.root = root
+        self.data = self.pin.createData()
+        self.gdata = self.visual.createData()
+
+    def node(self, gobj: pin.GeometryObject) -> str:
+        """meshcat path of one geometry object."""
+        return f"{self.root}/visuals/{gobj.name}"
+
+    def draw(self, vis: Any) -> None:
+        """Create every visual geometry (with its URDF colour) and set a plain background."""
+        meshcat = require_meshcat()
+        mg = meshcat.geometry
+        vis["/Background"].set_property("top_color", list(BACKGROUND_RGB))
+        vis["/Background"].set_property("bottom_color", list(BACKGROUND_RGB))
+        for gobj in self.visual.geometryObjects:
+            rgba = np.asarray(gobj.meshColor, dtype=float)
+            material = mg.MeshPhongMaterial(color=rgb_int(rgba), opacity=float(rgba[3]))
+            vis[self.node(gobj)].set_object(_geometry_object(meshcat, gobj), material)
+
+    def rigid_placements(self, q: Any) -> dict[str, pin.SE3]:
+        """World placement oMg(q) of every geometry node (meshScale not applied), by node path."""
+        qv = configuration(self.pin, q)
+        pin.forwardKinematics(self.pin, self.data, qv)
+        pin.updateGeometryPlacements(self.pin, self.data, self.visual, self.gdata)
+        return {
+            self.node(gobj): self.gdata.oMg[k].copy()
+            for k, gobj in enumerate(self.visual.geometryObjects)
+        }
+
+    def placements(self, q: Any) -> dict[str, np.ndarray]:
+        """World matrix oMg(q) with meshScale applied, the matrix meshcat is sent, by node path."""
+        oMg = self.rigid_placements(q)
+        return {
+            self.node(gobj): homogeneous(oMg[self.node(gobj)], gobj.meshScale)
+            for gobj in self.visual.geometryObjects
+        }
+
+    def show(self, vis: Any, q: Any) -> None:
+        """Place every geometry node at configuration q."""
+        for path, T in self.placements(q).items():
+            vis[path].set_transform(T)
+
+    def extent_points(self, q: Any) -> np.ndarray:
+        """(K, 3) points that bound the drawn body at q: the corners of every geometry's box."""
+        self.placements(q)
+        pts = []
+        for k, gobj in enumerate(self.visual.geometryObjects):
+            M = self.gdata.oMg[k]
+            shape = gobj.geometry
+            shape.computeLocalAABB()
+            lo = np.asarray(shape.aabb_local.min_) * np.asarray(gobj.meshScale)
+            hi = np.asarray(shape.aabb_local.max_) * np.asarray(gobj.meshScale)
+            for corner in np.array(np.meshgrid(*zip(lo, hi))).T.reshape(-1, 3):
+                pts.append(M.act(corner))
+        if not pts:
+            pts = [self.data.oMi[i].translation for i in range(self.pin.njoints)]
+        return np.array(pts, dtype=float)
+
+
+def frame_camera(vis: Any, points: np.ndarray, direction: Sequence[float] = CAMERA_DIRECTION,
+                 margin: float = 1.15) -> None:
+    """Aim meshcat's default camera at the bounding sphere of ``points`` (K, 3), world metres.
+
+    meshcat 0.3's orbit camera always looks at the viewer's origin, so the drawing (``/meshcat``)
+    and the ground grid and axes are shifted by -c, c the centre of the points' box; the camera
+    sits at d * u from it, u the unit ``direction`` and d = margin * rho / sin(fov / 2), so that a
+    sphere of radius rho around c fits the vertical field of view. The camera node is y-up, so
+    u is sent as (u_x, u_z, -u_y).
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    c = 0.5 * (lo + hi)
+    rho = max(0.5 * float(np.linalg.norm(hi - lo)), 0.05)
+    u = np.asarray(direction, dtype=float)
+    u = u / np.linalg.norm(u)
+    d = margin * rho / np.sin(np.radians(CAMERA_FOV_DEG) / 2)
+    shift = np.eye(4)
+    shift[:3, 3] = -c
+    for node in ("/meshcat", "/Grid", "/Axes"):
+        vis[node].set_transform(shift)
+    vis["/Cameras/default/rotated/<object>"].set_property(
+        "position", [float(d * u[0]), float(d * u[2]), float(-d * u[1])]
+    )

@@ -1,0 +1,101 @@
+"""A live meshcat viewer whose server subprocess is always shut down, also on errors.
+
+    with Viewer(biomech.load("arm7")) as viewer:
+        print(viewer.url)            # open it in a browser
+        viewer.display(q)
+        viewer.animate(qs, dt, trace=pen_points)
+
+meshcat's server outlives a killed Python process, so :meth:`Viewer.close` (called by ``with``
+and safe to call twice) terminates ``vis.window.server_proc``, waits for it and closes its pipes
+and the ZeroMQ socket.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from collections.abc import Sequence
+from typing import Any
+
+from biomech.errors import InvalidInputError
+from biomech.viz.drawing import draw_animation, draw_pose
+from biomech.viz.scene import Scene, require_meshcat
+
+#: seconds to wait for the server to exit after SIGTERM before SIGKILL
+SHUTDOWN_TIMEOUT_S = 5.0
+
+
+class Viewer:
+    """Live meshcat viewer of one model (a server subprocess on a free local port)."""
+
+    def __init__(self, model: Any):
+        self.scene = Scene(model)
+        self.vis: Any = None
+
+    def __enter__(self) -> Viewer:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def start(self) -> None:
+        """Start the server and draw the model at its neutral configuration."""
+        meshcat = require_meshcat()
+        if self.vis is not None:
+            raise InvalidInputError("this Viewer is already running; close() it first")
+        self.vis = meshcat.Visualizer()
+        try:
+            import pinocchio as pin
+
+            draw_pose(self.vis, self.scene, pin.neutral(self.scene.pin))
+        except BaseException:
+            self.close()
+            raise
+
+    def _running(self) -> Any:
+        if self.vis is None:
+            raise InvalidInputError("the Viewer is not running: use it as `with Viewer(model)`")
+        return self.vis
+
+    @property
+    def url(self) -> str:
+        """Web address of the viewer page."""
+        return self._running().url()
+
+    @property
+    def server_proc(self) -> subprocess.Popen | None:
+        """The meshcat server subprocess (None once closed)."""
+        return None if self.vis is None else self.vis.window.server_proc
+
+    def display(self, q: Any, overlays: Sequence[Any] = ()) -> None:
+        """Show the model at q (nq,) with :mod:`biomech.viz.overlays` objects."""
+        draw_pose(self._running(), self.scene, q, overlays)
+
+    def animate(self, qs: Any, dt: float, **kwargs: Any) -> None:
+        """Play a trajectory (N, nq); keywords as :func:`biomech.viz.drawing.draw_animation`."""
+        draw_animation(self._running(), self.scene, qs, dt, **kwargs)
+
+    def static_html(self) -> str:
+        """The server's self-contained page of the current scene."""
+        return self._running().static_html()
+
+    def close(self) -> None:
+        """Terminate the server subprocess (SIGTERM, then SIGKILL) and release its resources."""
+        vis, self.vis = self.vis, None
+        if vis is None:
+            return
+        window = vis.window
+        window.zmq_socket.close(linger=0)
+        proc = window.server_proc
+        if proc is None:
+            return
+        if proc.poll() is None:
+            proc.terminate()
+            try:
+                proc.wait(timeout=SHUTDOWN_TIMEOUT_S)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+        for pipe in (proc.stdout, proc.stderr):
+            if pipe is not None:
+                pipe.close()
