@@ -64,9 +64,12 @@ def model_pair(model: Any) -> tuple[pin.Model, pin.GeometryModel]:
     return pin_model, visual
 
 
-def joint_names(pin_model: pin.Model) -> list[str]:
-    """Names of the joints that carry coordinates, in the order of q (``universe`` left out)."""
-    return [name for name, j in zip(pin_model.names, pin_model.joints) if j.nq > 0]
+def describe_joints(pin_model: pin.Model) -> str:
+    """The joints that carry coordinates, in the order of q, as text for error messages; a joint
+    with several coordinates shows their count, e.g. ``root_joint (7 coordinates)``."""
+    names = [name if j.nq == 1 else f"{name} ({j.nq} coordinates)"
+             for name, j in zip(pin_model.names, pin_model.joints) if j.nq > 0]
+    return ", ".join(names) or "none"
 
 
 def configuration(pin_model: pin.Model, q: Any) -> np.ndarray:
@@ -75,7 +78,7 @@ def configuration(pin_model: pin.Model, q: Any) -> np.ndarray:
     if arr.ndim != 1 or arr.shape[0] != pin_model.nq:
         raise InvalidInputError(
             f"q must have nq = {pin_model.nq} entries, got shape {arr.shape}; "
-            f"joints (in order): {', '.join(joint_names(pin_model)) or 'none'}"
+            f"joints (in order): {describe_joints(pin_model)}"
         )
     if not np.all(np.isfinite(arr)):
         raise InvalidInputError(f"q has non-finite entries: {arr}")
@@ -88,7 +91,7 @@ def trajectory(pin_model: pin.Model, qs: Any) -> np.ndarray:
     if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] != pin_model.nq:
         raise InvalidInputError(
             f"qs must have shape (N, nq) with N >= 1 and nq = {pin_model.nq}, got {arr.shape}; "
-            f"joints (in order): {', '.join(joint_names(pin_model)) or 'none'}"
+            f"joints (in order): {describe_joints(pin_model)}"
         )
     if not np.all(np.isfinite(arr)):
         raise InvalidInputError("qs has non-finite entries")
