@@ -1,20 +1,18 @@
 """``biomech view MODEL [--q Q ...] --html FILE``: a self-contained HTML page of a model at q.
 
-MODEL is a registered model name (``biomech models``) or the path of a URDF file; its visuals are
-drawn (``package://`` meshes are looked up next to the file). Without ``--q`` the model is shown
-at its neutral configuration.
+MODEL is a registered model name (``biomech models``) or the path of a URDF file
+(:func:`biomech.load`). Without ``--q`` the model is shown at its ``neutral()`` configuration.
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from biomech.errors import InvalidInputError, URDFError
+from biomech.errors import InvalidInputError
 from biomech.viz.html import pose_html
 from biomech.viz.overlays import CenterOfMass, JointAxes
 from biomech.viz.scene import describe_joints, model_pair
@@ -33,32 +31,18 @@ def register(subparsers: Any) -> None:
     p.add_argument("--html", required=True, metavar="FILE", help="HTML file to write")
     p.add_argument("--joint-axes", action="store_true", help="draw every joint axis")
     p.add_argument("--com", action="store_true", help="draw the centre of mass")
+    p.add_argument("--floating", action="store_true",
+                   help="add a free-flyer base (q then starts with x y z qx qy qz qw)")
     p.set_defaults(func=run)
 
 
-def load_model(spec: str) -> Any:
-    """A registered model by name, or ``(pin_model, visual_model)`` read from a URDF path."""
-    path = Path(spec)
-    if path.suffix.lower() != ".urdf":
-        import biomech
-
-        return biomech.load(spec)
-    if not path.is_file():
-        raise URDFError(f"URDF file {path} does not exist")
-    try:
-        model = pin.buildModelFromUrdf(str(path))
-        visual = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL,
-                                       package_dirs=[str(path.parent)])
-    except (ValueError, RuntimeError) as exc:
-        raise URDFError(f"cannot read URDF file {path}: {exc}") from exc
-    return model, visual
-
-
 def run(args: argparse.Namespace) -> int:
-    model = load_model(args.model)
+    import biomech
+
+    model = biomech.load(args.model, floating=args.floating)
     pin_model, _ = model_pair(model)
     if args.q is None:
-        q = pin.neutral(pin_model)
+        q = model.neutral() if hasattr(model, "neutral") else pin.neutral(pin_model)
     elif len(args.q) != pin_model.nq:
         raise InvalidInputError(
             f"--q needs nq = {pin_model.nq} numbers for {args.model}, got {len(args.q)}; "

@@ -68,8 +68,11 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
     vis.set_animation(anim, play=True, repetitions=1)
 
 
-def draw_pose(vis: Any, scene: Scene, q: Any, overlays: Sequence[Any] = ()) -> None:
-    """Draw ``scene`` at configuration q (nq,) with ``overlays`` and frame the camera on both."""
+def draw_pose(vis: Any, scene: Scene, q: Any, overlays: Sequence[Any] = (),
+              frame_points: Any = None) -> None:
+    """Draw ``scene`` at configuration q (nq,) with ``overlays``; the camera frames the body and
+    the overlays, or the world points ``frame_points`` (K, 3) if given (e.g. the same view for
+    several poses)."""
     qv = configuration(scene.pin, q)
     items = ov.check_overlays(overlays)
     scene.draw(vis)
@@ -78,6 +81,8 @@ def draw_pose(vis: Any, scene: Scene, q: Any, overlays: Sequence[Any] = ()) -> N
     for item in items:
         item.draw(vis, scene, qv)
         pts.append(np.asarray(item.extent(scene, qv), dtype=float).reshape(-1, 3))
+    if frame_points is not None:
+        pts = [ov.points3(frame_points, "frame_points")]
     frame_camera(vis, np.vstack(pts))
 
 
@@ -129,12 +134,12 @@ def _draw_trace(meshcat: Any, vis: Any, anim: Any, P: np.ndarray, idx: list[int]
                 n: int) -> np.ndarray:
     """Trace drawn whole (len != n) or as one chunk per written frame, visible from its frame."""
     if len(P) != n or len(idx) == 1:
-        vis["overlays/trace"].set_object(ov.polyline_object(meshcat, P, ov.TRACE_RGB, 0.002))
+        vis["overlays/trace"].set_object(ov.polyline_object(meshcat, P, ov.TRACE_RGB, ov.TRACE_RADIUS))
         return P
     for j in range(1, len(idx)):
         node = f"overlays/trace/{j:05d}"
         chunk = P[idx[j - 1]: idx[j] + 1]
-        vis[node].set_object(ov.polyline_object(meshcat, chunk, ov.TRACE_RGB, 0.002))
+        vis[node].set_object(ov.polyline_object(meshcat, chunk, ov.TRACE_RGB, ov.TRACE_RADIUS))
         vis[node].set_property("visible", False)
         _key(anim, vis, node, 0, "visible", "boolean", False)
         _key(anim, vis, node, idx[j], "visible", "boolean", True)

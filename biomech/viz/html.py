@@ -13,7 +13,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from biomech.errors import InvalidInputError
 from biomech.viz.atomic import write_text_atomic
@@ -114,18 +113,17 @@ def offline_visualizer() -> Any:
     return meshcat.Visualizer(window=SceneRecorder())
 
 
-def pose_html(model: Any, q: Any, path: str | os.PathLike, *,
-              overlays: Sequence[Any] = ()) -> Path:
+def pose_html(model: Any, q: Any, path: str | os.PathLike, *, overlays: Sequence[Any] = (),
+              frame_points: Any = None) -> Path:
     """Write a self-contained HTML page of ``model`` at configuration ``q`` (nq,) to ``path``.
 
     ``overlays`` are :mod:`biomech.viz.overlays` objects drawn at q (pen trace, arrows, CoM,
-    joint axes). The camera frames the body and the overlays. The file is written atomically.
+    joint axes). The camera frames the body and the overlays, or the world points
+    ``frame_points`` (K, 3) when given. The file is written atomically; returns its path.
     """
     vis = offline_visualizer()
-    draw_pose(vis, Scene(model), q, overlays)
+    draw_pose(vis, Scene(model), q, overlays, frame_points)
     return write_text_atomic(path, vis.static_html())
-
-
 
 
 def animation_html(model: Any, qs: Any, dt: float, path: str | os.PathLike, *,

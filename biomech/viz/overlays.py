@@ -19,6 +19,8 @@ from biomech.viz.scene import Scene, configuration, require_meshcat, rgb_int
 
 #: pen trace colour (pure red, unlit, so that screenshots can count its pixels)
 TRACE_RGB = (1.0, 0.0, 0.0)
+#: radius (m) of the pen-trace tube
+TRACE_RADIUS = 0.003
 #: ground-reaction arrow colour
 ARROW_RGB = (0.1, 0.85, 0.2)
 #: centre-of-mass marker colour
@@ -130,7 +132,7 @@ class Polyline:
 
     points: Any
     rgb: tuple = TRACE_RGB
-    radius: float = 0.002
+    radius: float = TRACE_RADIUS
     name: str = "trace"
 
     def draw(self, vis: Any, scene: Scene, q: Any) -> None:

@@ -68,7 +68,7 @@ def describe_joints(pin_model: pin.Model) -> str:
     """The joints that carry coordinates, in the order of q, as text for error messages; a joint
     with several coordinates shows their count, e.g. ``root_joint (7 coordinates)``."""
     names = [name if j.nq == 1 else f"{name} ({j.nq} coordinates)"
-             for name, j in zip(pin_model.names, pin_model.joints) if j.nq > 0]
+             for name, j in zip(pin_model.names[1:], pin_model.joints[1:])]
     return ", ".join(names) or "none"
 
 

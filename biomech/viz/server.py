@@ -28,7 +28,11 @@ class Viewer:
     """Live meshcat viewer of one model (a server subprocess on a free local port)."""
 
     def __init__(self, model: Any):
+        import pinocchio as pin
+
         self.scene = Scene(model)
+        #: first configuration shown: the model's ``neutral()`` if it has one, else Pinocchio's
+        self.q0 = model.neutral() if hasattr(model, "neutral") else pin.neutral(self.scene.pin)
         self.vis: Any = None
 
     def __enter__(self) -> Viewer:
@@ -45,9 +49,7 @@ class Viewer:
             raise InvalidInputError("this Viewer is already running; close() it first")
         self.vis = meshcat.Visualizer()
         try:
-            import pinocchio as pin
-
-            draw_pose(self.vis, self.scene, pin.neutral(self.scene.pin))
+            draw_pose(self.vis, self.scene, self.q0)
         except BaseException:
             self.close()
             raise

@@ -1,0 +1,126 @@
+"""biomech.viz.scene: every visual geometry of every model is drawn with its URDF size and colour
+and placed where the covariant engine (own URDF parser, eq. 3-4) puts its link, at random q."""
+
+import re
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import biomech
+from biomech.covariant import Chain
+from biomech.errors import InvalidInputError, MissingExtraError
+from biomech.viz import pose_html
+from biomech.viz.scene import Scene, configuration
+from tests.tolerances import DYNAMICS_REL, assert_close
+from tests.vizpage import by_path, commands, matrix
+
+
+def rpy_matrix(rpy):
+    r, p, y = rpy
+    return pin.rpy.rpyToMatrix(r, p, y)
+
+
+def urdf_visuals(path):
+    """[(link, k, origin 4x4, geometry element, rgba or None)] read straight from the XML."""
+    root = ET.parse(path).getroot()
+    colours = {m.get("name"): m.find("color") for m in root.findall("material")}
+    out = []
+    for link in root.findall("link"):
+        for k, vis in enumerate(link.findall("visual")):
+            T = np.eye(4)
+            o = vis.find("origin")
+            if o is not None:
+                T[:3, :3] = rpy_matrix([float(x) for x in o.get("rpy", "0 0 0").split()])
+                T[:3, 3] = [float(x) for x in o.get("xyz", "0 0 0").split()]
+            mat = vis.find("material")
+            colour = None
+            if mat is not None:
+                c = mat.find("color") if mat.find("color") is not None else colours.get(mat.get("name"))
+                colour = None if c is None else [float(x) for x in c.get("rgba").split()]
+            out.append((link.get("name"), k, T, vis.find("geometry")[0], colour))
+    return out
+
+
+def test_geometry_placements_match_the_covariant_engine(model, rng, tmp_path):
+    chain = Chain.from_urdf(model.urdf_path)
+    q = model.random_q(rng)
+    cmds = commands(pose_html(model, q, tmp_path / "p.html").read_text())
+    transforms = by_path(cmds, "set_transform")
+    visuals = urdf_visuals(model.urdf_path)
+    assert len(visuals) == len(model.visual.geometryObjects) > 0
+    for link, k, link_M_geom, _, _ in visuals:
+        R, p = chain.frame_placement(q, link)
+        expected = np.eye(4)
+        expected[:3, :3], expected[:3, 3] = R, p
+        got = matrix(transforms[f"/meshcat/biomech/visuals/{link}_{k}"])
+        assert_close(got, expected @ link_M_geom, DYNAMICS_REL, f"{model.name} {link}_{k}")
+
+
+def test_geometry_sizes_and_colours_are_the_urdf_ones(model, tmp_path):
+    cmds = commands(pose_html(model, model.neutral(), tmp_path / "p.html").read_text())
+    objects = by_path(cmds, "set_object")
+    for link, k, _, geom, colour in urdf_visuals(model.urdf_path):
+        obj = objects[f"/meshcat/biomech/visuals/{link}_{k}"]["object"]
+        g = obj["geometries"][0]
+        if geom.tag == "box":
+            assert [g["width"], g["height"], g["depth"]] == pytest.approx(
+                [float(x) for x in geom.get("size").split()], rel=1e-12)
+        elif geom.tag == "cylinder":
+            assert g["type"] == "CylinderGeometry"
+            assert g["radiusTop"] == g["radiusBottom"] == pytest.approx(float(geom.get("radius")))
+            assert g["height"] == pytest.approx(float(geom.get("length")))
+            # three.js cylinders run along y: the intrinsic matrix must turn y onto the URDF z axis
+            M = np.array(obj["object"]["matrix"]).reshape(4, 4).T
+            assert_close(M[:3, 1], [0.0, 0.0, 1.0], DYNAMICS_REL, "cylinder axis")
+        elif geom.tag == "sphere":
+            assert g["radius"] == pytest.approx(float(geom.get("radius")))
+        else:
+            pytest.fail(f"unexpected URDF geometry <{geom.tag}> in {model.name}")
+        if colour is not None:
+            c = obj["materials"][0]["color"]
+            drawn = [(c >> 16) & 255, (c >> 8) & 255, c & 255]
+            # one 8-bit step of rounding slack (the URDF's 0.3 is 76.5 / 255)
+            assert np.max(np.abs(np.array(drawn) - 255 * np.array(colour[:3]))) <= 1.0
+
+
+def test_scene_accepts_a_pinocchio_pair_and_gives_the_same_placements(rng):
+    m = biomech.load("arm7")
+    q = m.random_q(rng)
+    a = Scene(m).placements(q)
+    b = Scene((m.pin, m.visual)).placements(q)
+    assert a.keys() == b.keys()
+    for key in a:
+        assert_close(a[key], b[key], DYNAMICS_REL, key)
+
+
+def test_wrong_q_lists_nq_and_joint_names():
+    m = biomech.load("writer5")
+    listed = re.escape(", ".join(m.joint_names))
+    with pytest.raises(InvalidInputError, match=rf"q must have nq = 5 entries, got shape \(3,\); "
+                       rf"joints \(in order\): {listed}$"):
+        configuration(m.pin, [0.0, 1.0, 2.0])
+    with pytest.raises(InvalidInputError, match="q has non-finite entries"):
+        configuration(m.pin, [0.0, np.nan, 0, 0, 0])
+
+
+def test_floating_base_coordinates_are_named_with_their_count():
+    m = biomech.load("leg2", floating=True)
+    with pytest.raises(InvalidInputError, match=r"nq = 9 .*root_joint \(7 coordinates\)"):
+        configuration(m.pin, np.zeros(2))
+
+
+def test_not_a_model_is_refused():
+    with pytest.raises(InvalidInputError, match="expected a biomech.Model or a pair"):
+        Scene("arm7")
+    with pytest.raises(InvalidInputError, match=r"expected \(pinocchio.Model, pinocchio.GeometryModel\)"):
+        Scene((1, 2))
+
+
+def test_missing_meshcat_names_the_extra(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "meshcat", None)  # what Python does for an absent package
+    with pytest.raises(MissingExtraError, match=r'pip install "biomech\[viz\]"'):
+        pose_html(biomech.load("leg2"), np.zeros(2), tmp_path / "p.html")
+    assert not any(tmp_path.iterdir())
