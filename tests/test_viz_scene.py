@@ -3,10 +3,8 @@ and placed where the covariant engine (own URDF parser, eq. 3-4) puts its link, 
 
 import re
 import sys
-import xml.etree.ElementTree as ET
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 import biomech
@@ -15,33 +13,7 @@ from biomech.errors import InvalidInputError, MissingExtraError
 from biomech.viz import pose_html
 from biomech.viz.scene import Scene, configuration
 from tests.tolerances import DYNAMICS_REL, assert_close
-from tests.vizpage import by_path, commands, matrix
-
-
-def rpy_matrix(rpy):
-    r, p, y = rpy
-    return pin.rpy.rpyToMatrix(r, p, y)
-
-
-def urdf_visuals(path):
-    """[(link, k, origin 4x4, geometry element, rgba or None)] read straight from the XML."""
-    root = ET.parse(path).getroot()
-    colours = {m.get("name"): m.find("color") for m in root.findall("material")}
-    out = []
-    for link in root.findall("link"):
-        for k, vis in enumerate(link.findall("visual")):
-            T = np.eye(4)
-            o = vis.find("origin")
-            if o is not None:
-                T[:3, :3] = rpy_matrix([float(x) for x in o.get("rpy", "0 0 0").split()])
-                T[:3, 3] = [float(x) for x in o.get("xyz", "0 0 0").split()]
-            mat = vis.find("material")
-            colour = None
-            if mat is not None:
-                c = mat.find("color") if mat.find("color") is not None else colours.get(mat.get("name"))
-                colour = None if c is None else [float(x) for x in c.get("rgba").split()]
-            out.append((link.get("name"), k, T, vis.find("geometry")[0], colour))
-    return out
+from tests.vizpage import by_path, commands, matrix, urdf_visuals
 
 
 def test_geometry_placements_match_the_covariant_engine(model, rng, tmp_path):

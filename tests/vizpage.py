@@ -8,9 +8,11 @@ import re
 import shutil
 import subprocess
 import tempfile
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import umsgpack
 
 from biomech.viz import scene as sc
@@ -80,3 +82,42 @@ def screenshot(page: Path, out: Path) -> np.ndarray:
         )
     with Image.open(out) as img:
         return np.asarray(img.convert("RGB"))
+
+
+def urdf_visuals(path):
+    """[(link, k, origin 4x4, geometry element, rgba or None)] read straight from the XML."""
+    root = ET.parse(path).getroot()
+    colours = {m.get("name"): m.find("color") for m in root.findall("material")}
+    out = []
+    for link in root.findall("link"):
+        for k, vis in enumerate(link.findall("visual")):
+            T = np.eye(4)
+            o = vis.find("origin")
+            if o is not None:
+                T[:3, :3] = pin.rpy.rpyToMatrix(*[float(x) for x in o.get("rpy", "0 0 0").split()])
+                T[:3, 3] = [float(x) for x in o.get("xyz", "0 0 0").split()]
+            mat = vis.find("material")
+            colour = None
+            if mat is not None:
+                c = mat.find("color") if mat.find("color") is not None else colours.get(mat.get("name"))
+                colour = None if c is None else [float(x) for x in c.get("rgba").split()]
+            out.append((link.get("name"), k, T, vis.find("geometry")[0], colour))
+    return out
+
+
+def expected_placements(chain, path, q) -> dict[str, np.ndarray]:
+    """World 4x4 placement of every visual node at q from the covariant engine (eq. 3-4) and the
+    visual origins of the URDF XML: oMg = oML(q) * LMg."""
+    out = {}
+    for link, k, L_M_g, _, _ in urdf_visuals(path):
+        R, p = chain.frame_placement(q, link)
+        o_M_L = np.eye(4)
+        o_M_L[:3, :3], o_M_L[:3, 3] = R, p
+        out[f"/meshcat/biomech/visuals/{link}_{k}"] = o_M_L @ L_M_g
+    return out
+
+
+def float_array(packed: dict) -> np.ndarray:
+    """A numpy array packed by meshcat (typed-array ext type) as (count, itemSize)."""
+    dtype = {"Float32Array": np.float32, "Uint32Array": np.uint32}[packed["type"]]
+    return np.frombuffer(packed["array"].data, dtype=dtype).reshape(-1, packed["itemSize"])

@@ -191,7 +191,8 @@ class Marker:
 
 @dataclass(frozen=True)
 class CenterOfMass:
-    """The model's centre of mass at q, c = sum_i m_i c_i / sum_i m_i (pinocchio.centerOfMass),
+    """The model's centre of mass at q, c = sum_i m_i oMi(q) c_i / sum_i m_i over every body,
+    the root link welded to the world included (``pinocchio.centerOfMass`` leaves body 0 out),
     drawn as a :class:`Marker`."""
 
     rgb: tuple = COM_RGB
@@ -199,11 +200,14 @@ class CenterOfMass:
     name: str = "com"
 
     def com(self, scene: Scene, q: Any) -> np.ndarray:
-        qv = configuration(scene.pin, q)
-        total = sum(inertia.mass for inertia in scene.pin.inertias)
+        model, data = scene.pin, scene.data
+        pin.forwardKinematics(model, data, configuration(model, q))
+        total = sum(inertia.mass for inertia in model.inertias)
         if not total > 0:
             raise InvalidInputError("the model has no mass, so it has no centre of mass to draw")
-        return np.array(pin.centerOfMass(scene.pin, scene.data, qv))
+        weighted = sum(inertia.mass * data.oMi[i].act(inertia.lever)
+                       for i, inertia in enumerate(model.inertias))
+        return np.asarray(weighted, dtype=float) / total
 
     def draw(self, vis: Any, scene: Scene, q: Any) -> None:
         Marker(self.com(scene, q), self.rgb, self.radius, self.name).draw(vis, scene, q)
