@@ -18,25 +18,7 @@ from biomech.viz.html import SceneRecorder
 from biomech.viz.overlays import TRACE_RADIUS
 from biomech.viz.scene import Scene
 from tests.tolerances import DYNAMICS_REL, FLOAT32_M, assert_close
-from tests.vizpage import by_path, commands, expected_placements, float_array, matrix
-
-DT = 1.0 / 60.0
-N = 61
-
-
-def writer_motion(model):
-    """A smooth writer5 motion inside the limits and its pen-tip path (N, 3)."""
-    s = np.linspace(0.0, 1.0, N)[:, None]
-    lo, hi = model.lower, model.upper
-    mid, half = 0.5 * (lo + hi), 0.25 * (hi - lo)
-    qs = mid + half * np.sin(2 * np.pi * s + np.arange(model.nq))
-    pen = model.frame_id("pen")
-    pts = []
-    for q in qs:
-        pin.framesForwardKinematics(model.pin, model.data, q)
-        pts.append(model.data.oMf[pen].translation.copy())
-    return qs, np.array(pts)
-
+from tests.vizpage import DT, N, by_path, commands, expected_placements, float_array, matrix, writer_motion
 
 def animation(cmds):
     (anim,) = [c for c in cmds if c["type"] == "set_animation"]

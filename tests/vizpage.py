@@ -26,6 +26,9 @@ CHROMIUM_FLAGS = [
     "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--virtual-time-budget=5000",
 ]
 WIDTH, HEIGHT = 800, 600
+#: step (s) and number of samples of the writer5 test motion
+DT = 1.0 / 60.0
+N = 61
 
 
 def commands(html: str) -> list[dict]:
@@ -121,3 +124,17 @@ def float_array(packed: dict) -> np.ndarray:
     """A numpy array packed by meshcat (typed-array ext type) as (count, itemSize)."""
     dtype = {"Float32Array": np.float32, "Uint32Array": np.uint32}[packed["type"]]
     return np.frombuffer(packed["array"].data, dtype=dtype).reshape(-1, packed["itemSize"])
+
+
+def writer_motion(model):
+    """A smooth writer5 motion inside the limits and its pen-tip path (N, 3)."""
+    s = np.linspace(0.0, 1.0, N)[:, None]
+    lo, hi = model.lower, model.upper
+    mid, half = 0.5 * (lo + hi), 0.25 * (hi - lo)
+    qs = mid + half * np.sin(2 * np.pi * s + np.arange(model.nq))
+    pen = model.frame_id("pen")
+    pts = []
+    for q in qs:
+        pin.framesForwardKinematics(model.pin, model.data, q)
+        pts.append(model.data.oMf[pen].translation.copy())
+    return qs, np.array(pts)

@@ -17,8 +17,8 @@ import pinocchio as pin
 from biomech.errors import InvalidInputError
 from biomech.viz.scene import Scene, configuration, require_meshcat, rgb_int
 
-#: pen trace colour (pure red, unlit, so that screenshots can count its pixels)
-TRACE_RGB = (1.0, 0.0, 0.0)
+#: pen trace colour (magenta, unlit, used by nothing else, so that screenshots can count it)
+TRACE_RGB = (1.0, 0.0, 0.6)
 #: radius (m) of the pen-trace tube
 TRACE_RADIUS = 0.003
 #: ground-reaction arrow colour
