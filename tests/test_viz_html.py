@@ -18,7 +18,8 @@ from biomech.viz.html import SceneRecorder
 from biomech.viz.overlays import TRACE_RADIUS
 from biomech.viz.scene import Scene
 from tests.tolerances import DYNAMICS_REL, FLOAT32_M, assert_close
-from tests.vizpage import DT, N, by_path, commands, expected_placements, float_array, matrix, writer_motion
+from tests.vizpage import (DT, N, by_path, commands, expected_placements, float_array, matrix,
+                           writer_motion)
 
 def animation(cmds):
     (anim,) = [c for c in cmds if c["type"] == "set_animation"]
@@ -80,8 +81,10 @@ def test_pose_overlays_are_drawn_where_asked(tmp_path):
     base = matrix(T["/meshcat/overlays/arrow"])
     assert_close(base[:3, 3], origin, DYNAMICS_REL, "arrow origin")
     assert_close(base[:3, 1], vector / np.linalg.norm(vector), DYNAMICS_REL, "arrow direction")
-    shaft, head = matrix(T["/meshcat/overlays/arrow/shaft"]), matrix(T["/meshcat/overlays/arrow/head"])
-    head_h = by_path(cmds, "set_object")["/meshcat/overlays/arrow/head"]["object"]["geometries"][0]["height"]
+    shaft = matrix(T["/meshcat/overlays/arrow/shaft"])
+    head = matrix(T["/meshcat/overlays/arrow/head"])
+    head_obj = by_path(cmds, "set_object")["/meshcat/overlays/arrow/head"]["object"]
+    head_h = head_obj["geometries"][0]["height"]
     assert shaft[1, 1] + head_h == pytest.approx(np.linalg.norm(vector), rel=1e-12)
     assert head[1, 3] == pytest.approx(shaft[1, 1] + head_h / 2, rel=1e-12)
     # CoM: Newton's definition sum(m_i c_i) / sum(m_i) from the covariant engine's link frames
@@ -142,7 +145,8 @@ def test_animation_keys_replay_the_motion_in_real_time(tmp_path):
         node = f"/meshcat/overlays/trace/{j:05d}"
         times, values = track(clips[node], ".visible")
         assert times == [0, idx[j]] and values == [False, True]
-        pos = float_array(objects[node]["object"]["geometries"][0]["data"]["attributes"]["position"])
+        geometry = objects[node]["object"]["geometries"][0]
+        pos = float_array(geometry["data"]["attributes"]["position"])
         seg = pen[idx[j - 1]: idx[j] + 1]
         d = np.min(np.linalg.norm(pos[:, None, :] - seg[None, :, :], axis=2), axis=1)
         assert np.all(d <= TRACE_RADIUS + FLOAT32_M)

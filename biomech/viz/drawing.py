@@ -134,7 +134,8 @@ def _draw_trace(meshcat: Any, vis: Any, anim: Any, P: np.ndarray, idx: list[int]
                 n: int) -> np.ndarray:
     """Trace drawn whole (len != n) or as one chunk per written frame, visible from its frame."""
     if len(P) != n or len(idx) == 1:
-        vis["overlays/trace"].set_object(ov.polyline_object(meshcat, P, ov.TRACE_RGB, ov.TRACE_RADIUS))
+        trace = ov.polyline_object(meshcat, P, ov.TRACE_RGB, ov.TRACE_RADIUS)
+        vis["overlays/trace"].set_object(trace)
         return P
     for j in range(1, len(idx)):
         node = f"overlays/trace/{j:05d}"
@@ -148,12 +149,14 @@ def _draw_trace(meshcat: Any, vis: Any, anim: Any, P: np.ndarray, idx: list[int]
 
 def _draw_com(meshcat: Any, vis: Any, anim: Any, C: np.ndarray, idx: list[int],
               n: int) -> np.ndarray:
+    """CoM sphere moved to C[i] at every written frame i."""
     if len(C) != n:
         raise InvalidInputError(f"com must have one point per frame: shape ({n}, 3), got "
                                 f"{C.shape}")
     mg = meshcat.geometry
     node = "overlays/com"
-    vis[node].set_object(mg.Sphere(0.025), mg.MeshPhongMaterial(color=ov.rgb_int(ov.COM_RGB)))
+    vis[node].set_object(mg.Sphere(ov.COM_RADIUS),
+                         mg.MeshPhongMaterial(color=ov.rgb_int(ov.COM_RGB)))
     vis[node].set_transform(ov.trs_matrix(C[0], np.array([0, 0, 0, 1.0]), np.ones(3)))
     for i in idx:
         _key(anim, vis, node, i, "position", "vector3", [float(x) for x in C[i]])
@@ -171,29 +174,25 @@ def _draw_arrows(vis: Any, anim: Any, frames: list, idx: list[int],
     else:
         raise InvalidInputError(f"arrow_scale must be a positive number, got {arrow_scale}")
     slots = max((len(f) for f in frames), default=0)
-    radius = 0.008
     pts = [np.zeros((0, 3))]
     for k in range(slots):
         base = f"overlays/arrows/{k}"
-        ov.create_arrow(vis, base, ov.ARROW_RGB, radius)
-        for n_written, i in enumerate(idx):
-            shown = k < len(frames[i]) and np.linalg.norm(frames[i][k][1]) > 0
-            if n_written == 0:
-                vis[base].set_property("visible", bool(shown))
-            _key(anim, vis, base, i, "visible", "boolean", bool(shown))
+        ov.create_arrow(vis, base, ov.ARROW_RGB, ov.ARROW_RADIUS)
+        placed = False  # the static pose (before playing) is the slot's first shown arrow
+        for j, i in enumerate(idx):
+            shown = bool(k < len(frames[i]) and np.linalg.norm(frames[i][k][1]) > 0)
+            if j == 0:
+                vis[base].set_property("visible", shown)
+            _key(anim, vis, base, i, "visible", "boolean", shown)
             if not shown:
                 continue
             o, v = frames[i][k]
-            parts = ov.arrow_parts(o, scale * v, radius)
-            for child, (p, quat, s) in parts.items():
+            for child, (p, quat, s) in ov.arrow_parts(o, scale * v, ov.ARROW_RADIUS).items():
                 node = f"{base}/{child}" if child else base
-                if n_written == 0 or not _has_track(anim, vis, node):
+                if not placed:
                     vis[node].set_transform(ov.trs_matrix(p, quat, s))
                 _pose_keys(anim, vis, node, i, p, quat)
                 _key(anim, vis, node, i, "scale", "vector3", [float(x) for x in s])
+            placed = True
             pts.append(np.array([o, o + scale * v]))
     return np.vstack(pts)
-
-
-def _has_track(anim: Any, vis: Any, node: str) -> bool:
-    return vis[node].path in anim.clips

@@ -19,6 +19,8 @@ from biomech.viz.atomic import write_text_atomic
 from biomech.viz.drawing import draw_animation, draw_pose
 from biomech.viz.scene import Scene, require_meshcat
 
+#: meshcat 0.3.2's page template (servers/zmqserver.py, "get_scene"), copied verbatim so that the
+#: offline page is byte for byte the server's
 _PAGE = """
                 <!DOCTYPE html>
                 <html>

@@ -2,8 +2,8 @@
 
 Every overlay is a small frozen dataclass in world coordinates (metres, x anterior, y left, z up)
 with ``draw(vis, scene, q)`` (create and place its meshcat nodes under ``overlays/<name>``) and
-``extent(scene, q)`` ((K, 3) points the camera must keep in view). The same geometry helpers build the
-per-frame tracks of :func:`biomech.viz.animation_html`.
+``extent(scene, q)`` ((K, 3) points the camera must keep in view). The same geometry helpers
+build the per-frame tracks of :func:`biomech.viz.animation_html`.
 """
 
 from __future__ import annotations
@@ -23,8 +23,11 @@ TRACE_RGB = (1.0, 0.0, 0.6)
 TRACE_RADIUS = 0.003
 #: ground-reaction arrow colour
 ARROW_RGB = (0.1, 0.85, 0.2)
-#: centre-of-mass marker colour
+#: shaft radius (m) of an arrow
+ARROW_RADIUS = 0.008
+#: centre-of-mass marker colour and radius (m)
 COM_RGB = (1.0, 0.85, 0.0)
+COM_RADIUS = 0.025
 #: revolute joint axis colour / prismatic joint axis colour
 REVOLUTE_AXIS_RGB = (1.0, 0.5, 0.0)
 PRISMATIC_AXIS_RGB = (0.0, 0.8, 1.0)
@@ -153,7 +156,7 @@ class Arrow:
     origin: Any
     vector: Any
     rgb: tuple = ARROW_RGB
-    radius: float = 0.008
+    radius: float = ARROW_RADIUS
     name: str = "arrow"
 
     def draw(self, vis: Any, scene: Scene, q: Any) -> None:
@@ -175,7 +178,7 @@ class Marker:
 
     point: Any
     rgb: tuple = COM_RGB
-    radius: float = 0.025
+    radius: float = COM_RADIUS
     name: str = "marker"
 
     def draw(self, vis: Any, scene: Scene, q: Any) -> None:
@@ -196,7 +199,7 @@ class CenterOfMass:
     drawn as a :class:`Marker`."""
 
     rgb: tuple = COM_RGB
-    radius: float = 0.025
+    radius: float = COM_RADIUS
     name: str = "com"
 
     def com(self, scene: Scene, q: Any) -> np.ndarray:

@@ -40,7 +40,8 @@ def require_meshcat() -> Any:
         import meshcat.geometry  # noqa: F401
     except ImportError as exc:
         raise MissingExtraError(
-            f'meshcat is not installed ({exc}); install the viewer extra: pip install "biomech[viz]"'
+            f"meshcat is not installed ({exc}); install the viewer extra: "
+            'pip install "biomech[viz]"'
         ) from exc
     return meshcat
 
