@@ -18,8 +18,8 @@ from biomech.viz.html import SceneRecorder
 from biomech.viz.overlays import TRACE_RADIUS
 from biomech.viz.scene import Scene
 from tests.tolerances import DYNAMICS_REL, FLOAT32_M, assert_close
-from tests.vizpage import (DT, N, by_path, commands, expected_placements, float_array, matrix,
-                           writer_motion)
+from tests.vizpage import (DT, HEIGHT, N, WIDTH, by_path, camera, commands, expected_placements,
+                           float_array, matrix, project, writer_motion)
 
 def animation(cmds):
     (anim,) = [c for c in cmds if c["type"] == "set_animation"]
@@ -191,6 +191,32 @@ def test_animation_arrows_and_com_follow_their_frames(tmp_path, rng):
             assert head_pos[j][1] == pytest.approx(shaft[j][1] + head_scale[j][1] * head_h / 2)
 
 
+def test_camera_looks_along_the_direction_asked_and_frames_the_body(tmp_path):
+    m = biomech.load("leg2")
+    scene = Scene(m)
+    direction = np.array([0.0, -1.0, 0.2])  # a side view from the right
+    cmds = commands(pose_html(m, m.neutral(), tmp_path / "s.html",
+                              camera_direction=direction).read_text())
+    c, P = camera(cmds)
+    assert_close((P - c) / np.linalg.norm(P - c), direction / np.linalg.norm(direction),
+                 DYNAMICS_REL, "camera direction")
+    pts = scene.extent_points(m.neutral())
+    assert_close(c, 0.5 * (pts.min(axis=0) + pts.max(axis=0)), DYNAMICS_REL, "target")
+    # every corner of the body is inside the view: projected within the image
+    px = project(pts, cmds)
+    assert np.all((px >= 0) & (px <= [WIDTH, HEIGHT]))
+    with pytest.raises(InvalidInputError, match="camera direction must be a non-zero 3-vector"):
+        pose_html(m, m.neutral(), tmp_path / "t.html", camera_direction=[0, 0, 0])
+
+
+def test_animation_repeats_as_asked(tmp_path):
+    m = biomech.load("leg2")
+    cmds = commands(animation_html(m, np.zeros((3, 2)), 0.1, tmp_path / "r.html",
+                                   repetitions=4).read_text())
+    (anim,) = [c for c in cmds if c["type"] == "set_animation"]
+    assert anim["options"] == {"play": True, "repetitions": 4}
+
+
 @pytest.mark.parametrize("kwargs,match", [
     ({"dt": 0.0}, r"dt must be a positive number of seconds, got 0.0"),
     ({"fps": -1.0}, r"fps must be a positive number of frames per second, got -1.0"),
@@ -201,6 +227,7 @@ def test_animation_arrows_and_com_follow_their_frames(tmp_path, rng):
     ({"trace": np.zeros((4, 2))}, r"trace must have shape \(N, 3\) with N >= 1, got \(4, 2\)"),
     ({"arrow_scale": 0.0, "arrows": [[]] * 4}, r"arrow_scale must be a positive number, got 0.0"),
     ({"overlays": ["com"]}, r"overlay 'com' cannot be drawn; use biomech.viz.overlays.Polyline"),
+    ({"repetitions": 0}, r"repetitions must be an integer >= 1, got 0"),
 ])
 def test_bad_animation_input_is_refused_and_nothing_written(tmp_path, kwargs, match):
     m = biomech.load("leg2")

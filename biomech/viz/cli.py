@@ -23,7 +23,7 @@ def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "view",
         help="write a self-contained HTML view of a model at a configuration",
-        description=__doc__.split("\n\n")[0],
+        description="Write a self-contained HTML page (no server, no network) of a model at q.",
     )
     p.add_argument("model", metavar="MODEL", help="registered model name or path to a .urdf file")
     p.add_argument("--q", type=float, nargs="+", metavar="Q",

@@ -16,7 +16,8 @@ import pinocchio as pin
 
 from biomech.errors import InvalidInputError
 from biomech.viz import overlays as ov
-from biomech.viz.scene import Scene, configuration, frame_camera, require_meshcat, trajectory
+from biomech.viz.scene import (CAMERA_DIRECTION, Scene, configuration, frame_camera,
+                               require_meshcat, trajectory)
 
 #: default upper bound of frames per second written into an animation
 DEFAULT_FPS = 30.0
@@ -28,7 +29,9 @@ CAMERA_SAMPLES = 25
 
 def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = None,
                    arrows: Any = None, com: Any = None, fps: float | None = None,
-                   arrow_scale: float | None = None, overlays: Sequence[Any] = ()) -> None:
+                   arrow_scale: float | None = None, overlays: Sequence[Any] = (),
+                   camera_direction: Sequence[float] = CAMERA_DIRECTION,
+                   repetitions: int = 1) -> None:
     """Draw ``scene`` moving along ``qs`` (N, nq), step ``dt`` (s), into meshcat ``vis``.
 
     trace:  (N, 3) world points revealed in step with the motion (point i appears at frame i,
@@ -39,8 +42,8 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
     com:    (N, 3) centre of mass per frame, drawn as a moving sphere.
     fps:    most frames per second written (default 30); playback is real time.
     overlays: static :mod:`biomech.viz.overlays` objects drawn at qs[0].
-
-    The animation plays once and stays on its last frame.
+    camera_direction: world direction from the scene's centre to the camera.
+    repetitions: how many times the animation plays; it then stays on its last frame.
     """
     meshcat = require_meshcat()
     Q = trajectory(scene.pin, qs)
@@ -64,15 +67,18 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
         pts.append(_draw_com(meshcat, vis, anim, ov.points3(com, "com"), idx, n))
     if arrows is not None:
         pts.append(_draw_arrows(vis, anim, _arrow_lists(arrows, n), idx, arrow_scale))
-    frame_camera(vis, np.vstack(pts))
-    vis.set_animation(anim, play=True, repetitions=1)
+    if not (isinstance(repetitions, int) and repetitions >= 1):
+        raise InvalidInputError(f"repetitions must be an integer >= 1, got {repetitions!r}")
+    frame_camera(vis, np.vstack(pts), camera_direction)
+    vis.set_animation(anim, play=True, repetitions=repetitions)
 
 
-def draw_pose(vis: Any, scene: Scene, q: Any, overlays: Sequence[Any] = (),
-              frame_points: Any = None) -> None:
-    """Draw ``scene`` at configuration q (nq,) with ``overlays``; the camera frames the body and
-    the overlays, or the world points ``frame_points`` (K, 3) if given (e.g. the same view for
-    several poses)."""
+def draw_pose(vis: Any, scene: Scene, q: Any, overlays: Sequence[Any] = (), *,
+              frame_points: Any = None,
+              camera_direction: Sequence[float] = CAMERA_DIRECTION) -> None:
+    """Draw ``scene`` at configuration q (nq,) with ``overlays``; the camera, looking along
+    -``camera_direction``, frames the body and the overlays, or the world points
+    ``frame_points`` (K, 3) if given (e.g. the same view for several poses)."""
     qv = configuration(scene.pin, q)
     items = ov.check_overlays(overlays)
     scene.draw(vis)
@@ -83,7 +89,7 @@ def draw_pose(vis: Any, scene: Scene, q: Any, overlays: Sequence[Any] = (),
         pts.append(np.asarray(item.extent(scene, qv), dtype=float).reshape(-1, 3))
     if frame_points is not None:
         pts = [ov.points3(frame_points, "frame_points")]
-    frame_camera(vis, np.vstack(pts))
+    frame_camera(vis, np.vstack(pts), camera_direction)
 
 
 def sample_indices(n: int, dt: float, fps: float | None) -> list[int]:

@@ -17,7 +17,7 @@ from typing import Any
 from biomech.errors import InvalidInputError
 from biomech.viz.atomic import write_text_atomic
 from biomech.viz.drawing import draw_animation, draw_pose
-from biomech.viz.scene import Scene, require_meshcat
+from biomech.viz.scene import CAMERA_DIRECTION, Scene, require_meshcat
 
 #: meshcat 0.3.2's page template (servers/zmqserver.py, "get_scene"), copied verbatim so that the
 #: offline page is byte for byte the server's
@@ -116,30 +116,43 @@ def offline_visualizer() -> Any:
 
 
 def pose_html(model: Any, q: Any, path: str | os.PathLike, *, overlays: Sequence[Any] = (),
-              frame_points: Any = None) -> Path:
+              frame_points: Any = None,
+              camera_direction: Sequence[float] = CAMERA_DIRECTION) -> Path:
     """Write a self-contained HTML page of ``model`` at configuration ``q`` (nq,) to ``path``.
 
     ``overlays`` are :mod:`biomech.viz.overlays` objects drawn at q (pen trace, arrows, CoM,
-    joint axes). The camera frames the body and the overlays, or the world points
-    ``frame_points`` (K, 3) when given. The file is written atomically; returns its path.
+    joint axes). The camera looks along -``camera_direction`` (world; default from the front
+    right, above) and frames the body and the overlays, or the world points ``frame_points``
+    (K, 3) when given. The file is written atomically; returns its path.
     """
     vis = offline_visualizer()
-    draw_pose(vis, Scene(model), q, overlays, frame_points)
+    draw_pose(vis, Scene(model), q, overlays, frame_points=frame_points,
+              camera_direction=camera_direction)
     return write_text_atomic(path, vis.static_html())
 
 
 def animation_html(model: Any, qs: Any, dt: float, path: str | os.PathLike, *,
                    trace: Any = None, arrows: Any = None, com: Any = None,
                    fps: float | None = None, arrow_scale: float | None = None,
-                   overlays: Sequence[Any] = ()) -> Path:
+                   overlays: Sequence[Any] = (),
+                   camera_direction: Sequence[float] = CAMERA_DIRECTION,
+                   repetitions: int = 1) -> Path:
     """Write a self-contained HTML animation of ``model`` along ``qs`` (N, nq), step ``dt`` (s).
 
-    The keyword arguments are those of :func:`biomech.viz.drawing.draw_animation` (pen trace,
-    per-frame arrows and CoM, frame rate, arrow scale, static overlays). The file is written
-    atomically; returns its path.
+    trace:  (N, 3) world points revealed in step with the motion (point i appears at frame i,
+            e.g. the pen tip), or (M, 3) with M != N drawn whole from the start.
+    arrows: N lists of (origin, vector) pairs (world, any count per frame, e.g. ground reaction
+            forces at the centres of pressure), drawn at ``arrow_scale`` metres per unit of the
+            vector; ``None`` scales the longest to 0.5 m.
+    com:    (N, 3) centre of mass per frame, drawn as a moving sphere.
+    fps:    most frames per second written (default 30); playback is real time.
+    overlays: static :mod:`biomech.viz.overlays` objects drawn at qs[0] (e.g. the letter).
+    camera_direction, repetitions: as :func:`biomech.viz.drawing.draw_animation`.
+
+    The file is written atomically; returns its path.
     """
-    scene = Scene(model)
     vis = offline_visualizer()
-    draw_animation(vis, scene, qs, dt, trace=trace, arrows=arrows, com=com, fps=fps,
-                   arrow_scale=arrow_scale, overlays=overlays)
+    draw_animation(vis, Scene(model), qs, dt, trace=trace, arrows=arrows, com=com, fps=fps,
+                   arrow_scale=arrow_scale, overlays=overlays,
+                   camera_direction=camera_direction, repetitions=repetitions)
     return write_text_atomic(path, vis.static_html())

@@ -252,10 +252,12 @@ def frame_camera(vis: Any, points: np.ndarray, direction: Sequence[float] = CAME
     u is sent as (u_x, u_z, -u_y).
     """
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    u = np.asarray(direction, dtype=float)
+    if u.shape != (3,) or not np.all(np.isfinite(u)) or np.linalg.norm(u) == 0:
+        raise InvalidInputError(f"camera direction must be a non-zero 3-vector, got {direction!r}")
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     c = 0.5 * (lo + hi)
     rho = max(0.5 * float(np.linalg.norm(hi - lo)), 0.05)
-    u = np.asarray(direction, dtype=float)
     u = u / np.linalg.norm(u)
     d = margin * rho / np.sin(np.radians(CAMERA_FOV_DEG) / 2)
     shift = np.eye(4)

@@ -69,9 +69,11 @@ class Viewer:
         """The meshcat server subprocess (None once closed)."""
         return None if self.vis is None else self.vis.window.server_proc
 
-    def display(self, q: Any, overlays: Sequence[Any] = ()) -> None:
-        """Show the model at q (nq,) with :mod:`biomech.viz.overlays` objects."""
-        draw_pose(self._running(), self.scene, q, overlays)
+    def display(self, q: Any, overlays: Sequence[Any] = (), **view: Any) -> None:
+        """Show the model at q (nq,) with :mod:`biomech.viz.overlays` objects; ``view``
+        keywords (``frame_points``, ``camera_direction``) as
+        :func:`biomech.viz.drawing.draw_pose`."""
+        draw_pose(self._running(), self.scene, q, overlays, **view)
 
     def animate(self, qs: Any, dt: float, **kwargs: Any) -> None:
         """Play a trajectory (N, nq); keywords as :func:`biomech.viz.drawing.draw_animation`."""
