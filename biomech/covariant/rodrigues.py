@@ -21,6 +21,16 @@ def skew(e: np.ndarray) -> np.ndarray:
     return K
 
 
+_I1 = np.array([1, 2, 0])
+_I2 = np.array([2, 0, 1])
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Vector product a x b = [a^d] b of eq. (5) over the last axis (broadcasting; faster than
+    ``np.cross`` on small arrays)."""
+    return a[..., _I1] * b[..., _I2] - a[..., _I2] * b[..., _I1]
+
+
 def rodrigues(e: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Rodrigues matrix of eq. (4): [A] = [I] + [e^d]^2 (1 - cos q) + [e^d] sin q.
 
@@ -34,17 +44,5 @@ def rodrigues(e: np.ndarray, q: np.ndarray) -> np.ndarray:
         (..., 3, 3) rotation matrices.
     """
     K = skew(e)
-    return rodrigues_from_skew(K, K @ K, q)
-
-
-def rodrigues_from_skew(K: np.ndarray, K2: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Eq. (4) with the constant matrices [e^d] (= K) and [e^d]^2 (= K2) precomputed.
-
-    Args:
-        K, K2: (n, 3, 3); a zero K gives the identity (prismatic joint).
-        q: (..., n) angles, rad.
-    Returns:
-        (..., n, 3, 3).
-    """
     q = np.asarray(q, dtype=float)[..., None, None]
-    return np.eye(3) + K2 * (1.0 - np.cos(q)) + K * np.sin(q)
+    return np.eye(3) + (K @ K) * (1.0 - np.cos(q)) + K * np.sin(q)
