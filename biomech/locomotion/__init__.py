@@ -1,0 +1,1 @@
+"""Locomotion: gait phases, impacts and passive dynamic walking."""

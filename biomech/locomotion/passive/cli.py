@@ -1,0 +1,117 @@
+"""``biomech walk``: the period-one gait of a passive walker on a slope, in SI units."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from biomech.errors import InvalidInputError
+from biomech.locomotion.passive import output
+from biomech.locomotion.passive.stride import Gait, find_gaits
+from biomech.locomotion.passive.sweep import bifurcation_figure, sweep
+from biomech.locomotion.passive.walker import Walker, WalkerParams, compass, simplest
+
+#: default slope per model, rad: Garcia et al.'s gamma = 0.009; Goswami et al.'s 3 degrees
+DEFAULT_SLOPE = {"simplest": 0.009, "compass": math.radians(3.0)}
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "walk", help="passive dynamic walking on a slope: gait, stability, animation",
+        description="Find the period-one passive gaits of a walker on a slope (Newton on the "
+                    "stride map), report the stable one (else the first found) and write the "
+                    "gait cycle (CSV), the limit cycle (PNG) and a meshcat animation (HTML).")
+    p.add_argument("--model", choices=("simplest", "compass"), default="simplest")
+    p.add_argument("--slope", type=float, default=None, metavar="RAD",
+                   help="slope angle, rad (default: 0.009 simplest, 3 deg compass)")
+    p.add_argument("--leg-length", type=float, default=1.0, metavar="L", help="m (default 1)")
+    p.add_argument("--hip-mass", type=float, default=None, metavar="KG",
+                   help="kg (default 70 simplest, 10 compass)")
+    p.add_argument("--leg-mass", type=float, default=None, metavar="KG",
+                   help="compass only: mass of each leg, kg (default 5)")
+    p.add_argument("--a", type=float, default=None, metavar="M",
+                   help="compass only: foot to leg mass centre, m (default L/2)")
+    p.add_argument("--b", type=float, default=None, metavar="M",
+                   help="compass only: leg mass centre to hip, m (default L - a)")
+    p.add_argument("--sweep", type=float, nargs=3, default=None, metavar=("GMIN", "GMAX", "N"),
+                   help="also continue the gaits over N slopes GMIN..GMAX rad and write "
+                        "bifurcation.png")
+    p.add_argument("--out", type=Path, default=None, metavar="DIR",
+                   help="write gait_cycle.csv, limit_cycle.png, walk.html into DIR")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(func=run)
+
+
+def params_from_args(args: argparse.Namespace) -> WalkerParams:
+    """Walker parameters from the command line, rejecting options that do not apply."""
+    if args.model == "simplest":
+        extra = [f"--{n.replace('_', '-')}" for n in ("leg_mass", "a", "b")
+                 if getattr(args, n) is not None]
+        if extra:
+            raise InvalidInputError(
+                f"{', '.join(extra)} apply to --model compass; the simplest walker has massless "
+                "legs with point feet (options: --slope, --leg-length, --hip-mass)")
+        M = 70.0 if args.hip_mass is None else args.hip_mass
+        return simplest(l=args.leg_length, M=M)
+    M = 10.0 if args.hip_mass is None else args.hip_mass
+    m = 5.0 if args.leg_mass is None else args.leg_mass
+    return compass(l=args.leg_length, M=M, m=m, a=args.a, b=args.b)
+
+
+def gait_json(g: Gait) -> dict:
+    """The JSON record of a gait: post-impact state, period (s), step length (m), eigenvalues."""
+    q, v = g.state()
+    return {
+        "fixed_point": {"theta_rad": -q[0], "phi_rad": q[1], "thetad_rad_s": -v[0],
+                        "phid_rad_s": v[1]},
+        "fixed_point_dimensionless": {"theta": g.x[0], "thetad": g.x[1], "phid": g.x[2],
+                                      "time_unit_s": g.walker.p.T0},
+        "period": g.period,
+        "step_length": g.step_length,
+        "eigenvalues": [{"re": float(z.real), "im": float(z.imag)} for z in g.eigenvalues],
+        "stable": g.stable,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    p = params_from_args(args)
+    gamma = DEFAULT_SLOPE[p.model] if args.slope is None else args.slope
+    gaits = find_gaits(Walker(p, gamma))
+    g = gaits[0]
+    files = []
+    if args.out is not None:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        rows = output.gait_cycle(g)
+        output.write_csv(rows, out / "gait_cycle.csv")
+        output.limit_cycle_figure(g, rows, out / "limit_cycle.png")
+        output.animation_html(g, out / "walk.html")
+        files = [out / "gait_cycle.csv", out / "limit_cycle.png", out / "walk.html"]
+        if args.sweep is not None:
+            gmin, gmax, n = args.sweep
+            if not (n >= 2 and n == int(n)):
+                raise InvalidInputError(f"--sweep N = {n!r} must be an integer >= 2")
+            s = sweep(p, np.linspace(gmin, gmax, int(n)), attractor_steps=30)
+            bifurcation_figure(s, out / "bifurcation.png")
+            files.append(out / "bifurcation.png")
+    if args.json:
+        rec = {"model": p.model, "slope_rad": gamma, "leg_length_m": p.l, "hip_mass_kg": p.M,
+               "leg_mass_kg": p.m, "a_m": p.a, "b_m": p.b, **gait_json(g),
+               "other_gaits": [gait_json(h) for h in gaits[1:]],
+               "files": [str(f) for f in files]}
+        print(json.dumps(rec, indent=2, default=float))
+        return 0
+    print(f"{p.model} walker on slope {gamma:g} rad: {len(gaits)} period-one gait(s)")
+    for k, h in enumerate(gaits):
+        q, v = h.state()
+        lam = ", ".join(f"{z.real:.4g}{z.imag:+.4g}i" for z in h.eigenvalues)
+        print(f"  gait {k + 1} ({'stable' if h.stable else 'unstable'}): theta = {-q[0]:.8g} "
+              f"rad, thetad = {-v[0]:.8g} rad/s after heel strike, period {h.period:.6g} s, "
+              f"step length {h.step_length:.6g} m, eigenvalues {lam}")
+    for f in files:
+        print(f"wrote {f}")
+    return 0
