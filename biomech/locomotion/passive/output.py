@@ -116,7 +116,7 @@ def _pose(R: np.ndarray, p: np.ndarray) -> np.ndarray:
 def animation_html(g: Gait, path: Path, steps: int = 6, fps: int = 30) -> None:
     """Self-contained meshcat HTML page animating ``steps`` steps of gait ``g`` down the slope.
 
-    The meshcat server subprocess is always stopped, also when writing fails.
+    The meshcat server subprocess is always stopped and its socket closed, also on failure.
     Needs the ``viz`` extra (meshcat).
     """
     import meshcat
@@ -161,6 +161,7 @@ def animation_html(g: Gait, path: Path, steps: int = 6, fps: int = 30) -> None:
         vis.set_animation(anim, play=True, repetitions=1000)
         html = vis.static_html()
     finally:
+        vis.window.zmq_socket.close(linger=0)
         proc = vis.window.server_proc
         proc.kill()
         proc.wait()
