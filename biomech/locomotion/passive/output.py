@@ -142,6 +142,12 @@ def animation_html(g: Gait, path: Path, steps: int = 6, fps: int = 30) -> None:
             vis[f"leg{k}"].set_object(mg.Box([0.03 * l, 0.03 * l, l]),
                                       mg.MeshLambertMaterial(color=colors[k]))
         vis["hip"].set_object(mg.Sphere(0.06 * l), mg.MeshLambertMaterial(color=0xd62728))
+        # side view: the camera target in the middle of the walk, the camera on the -y side
+        # (meshcat's camera frame "rotated" is y-up: (X, Y, Z) there is (X, -Z, Y) in the world)
+        mid = R_world_slope @ np.array([0.5 * steps * step_length, 0.0, 0.5 * l])
+        vis["/Cameras/default"].set_transform(_pose(np.eye(3), mid))
+        vis["/Cameras/default/rotated/<object>"].set_property(
+            "position", [0.0, 0.2 * l, max(2.5 * l, 1.2 * steps * step_length)])
         anim = Animation(default_framerate=fps)
         frame_no = 0
         for s in range(steps):
@@ -152,11 +158,15 @@ def animation_html(g: Gait, path: Path, steps: int = 6, fps: int = 30) -> None:
                 hip = foot + R_stance @ np.array([0.0, 0.0, l])
                 legs = {s % 2: (R_stance, foot + 0.5 * (hip - foot)),
                         (s + 1) % 2: (R_swing, hip - R_swing @ np.array([0.0, 0.0, 0.5 * l]))}
+                poses = {f"leg{k}": _pose(R_world_slope @ R, R_world_slope @ c)
+                         for k, (R, c) in legs.items()}
+                poses["hip"] = _pose(np.eye(3), R_world_slope @ hip)
+                if frame_no == 0:                      # the still picture before playing
+                    for name, T in poses.items():
+                        vis[name].set_transform(T)
                 with anim.at_frame(vis, frame_no) as frame:
-                    for k, (R, c) in legs.items():
-                        frame[f"leg{k}"].set_transform(_pose(R_world_slope @ R,
-                                                             R_world_slope @ c))
-                    frame["hip"].set_transform(_pose(np.eye(3), R_world_slope @ hip))
+                    for name, T in poses.items():
+                        frame[name].set_transform(T)
                 frame_no += 1
         vis.set_animation(anim, play=True, repetitions=1000)
         html = vis.static_html()
