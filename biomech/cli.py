@@ -19,6 +19,8 @@ COMMAND_MODULES = [
     "biomech.models.cli",
     "biomech.crosscheck",
     "biomech.viz.cli",
+    "biomech.locomotion.leg_gait",
+    "biomech.locomotion.passive.cli",
 ]
 
 
