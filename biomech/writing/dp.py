@@ -1,0 +1,201 @@
+"""Distributed positioning (DP): the optimal redundant control of eq. (29)-(36).
+
+Notation (all at the current state q, qd of the arm; n = 5 joints, n_e = 2 pen coordinates):
+
+* q = [q_b; q_r]: basic configuration q_b = (shoulder, elbow), redundancy q_r = (wrist, finger_x,
+  finger_y), n_r = 3.
+* M (n, n) mass matrix, M_b = M[:, :2], M_r = M[:, 2:] (the n x n_b and n x n_r column blocks).
+* Q_0 = C(q, qd) + G(q) (n,), Pinocchio's nonlinear effects (G = 0 on the table).
+* J (2, n) the pen Jacobian in the plane, A = Jd qd (2,) the pen acceleration at qdd = 0, so that
+  r'' = J qdd + A (eq. 1-2).
+* Q_b, M_b*, Q_0* of the basic dynamical model (eq. 26-28, :mod:`biomech.writing.basic`), evaluated
+  along the smoothed basic motion q_b,s(t) with q_r frozen.
+
+Eq. (30). With Q = Q_b + Q_r, eq. (25) reads M_b a_b + M_r qdd_r + Q_0 = Q_b + Q_r, so
+
+    M_r qdd_r = Qbar_0 + Q_r,   Qbar_0 = Q_b - M_b a_b - Q_0 = [M_b* qdd_b,s - M_b a_b] + [Q_0* - Q_0],
+
+where a_b is the acceleration prescribed to the basic configuration. In the paper a_b = qdd_b,s;
+here a_b = qdd_b,s + K_pb (q_b,s - q_b) + K_db (qd_b,s - qd_b) so that the basic configuration does
+not drift away from its smooth motion over a long text (K_pb = K_db = 0 is the paper's form).
+
+Eq. (32) is exact, not an approximation: Q = M_b a_b + Q_0 + (Qbar_0 + Q_r) gives
+qdd = M^-1 (Q - Q_0) = E_b a_b + M^-1 (Qbar_0 + Q_r) (M^-1 M_b = E_b, the first two columns of the
+identity), hence r'' - A - J M^-1 M_b a_b = J M^-1 (Q_r + Qbar_0).
+
+Eq. (29) with W = M_r^T M_r: by eq. (30) q_r'' W q_r'' = |M_r q_r''|^2 = |Qbar_0 + Q_r|^2, so the
+criterion is I_l = 1/2 |Qbar_0 + Q_r|^2, minimised over Q_r subject to eq. (32). Its Lagrange
+conditions (33) give eq. (34)-(35) (the paper's form, ``consistent=False``, method "dp34"),
+
+    Q_r,opt = -Qbar_0 + (J M^-1)^# (r''_cmd - A - J M^-1 M_b a_b),
+    (J M^-1)^# = (J M^-1)^T [(J M^-1)(J M^-1)^T]^-1,
+
+with r''_cmd = r''_ref + K_d (r'_ref - r') + K_p (r_ref - r): the prescribed pen acceleration with
+a PD drift correction on the pen error (our choice; eq. 32 holds exactly, the PD only removes the
+integration error). Eq. (36), qdd_r,opt = M_r^# (Qbar_0 + Q_r,opt) with M_r^# = (M_r^T M_r)^-1 M_r^T
+(the paper's M_r^# lacks the transpose), is the least-squares solution of the five equations (30)
+for three unknowns; the arm's true acceleration is qdd = E_b a_b + M^-1 (Qbar_0 + Q_r,opt), and its
+redundant part equals eq. (36) exactly when the residual of (30) is zero. Eq. (34) does not make it
+zero: u may leave the range of M_r, and then qdd_b = a_b + [M^-1 u]_b, i.e. the shoulder and elbow
+take a share of the fast local motion, about as large as with a plain pseudo-inverse.
+
+The default (``consistent=True``, method "dp") therefore minimises the same criterion under eq. (32)
+*and* the two basic rows of eq. (30), E_b^T M^-1 (Qbar_0 + Q_r) = 0, i.e. qdd_b = a_b: u = M_r qdd_r
+lies in the range of M_r, eq. (29) with W = M_r^T M_r holds literally, eq. (31) and (36) are exact,
+and eq. (34)-(35) keep their form with J M^-1 replaced by the stacked rows [J M^-1; E_b^T M^-1]:
+
+    Q_r,opt = -Qbar_0 + [J M^-1; E_b^T M^-1]^# [r''_cmd - A - J M^-1 M_b a_b; 0].
+
+Equivalently qdd_r,opt = W^-1 J_r^T (J_r W^-1 J_r^T)^-1 (r''_cmd - A - J_b a_b): the basic
+configuration moves exactly on its smooth global motion and the redundancy writes the rest. We
+integrate the true forward dynamics (see :mod:`biomech.writing.simulate`) and record eq. (36) next
+to it.
+
+Joint limits (our addition, section 5's letters d, t, l, j, g). Each redundant joint j with finite
+limits [lo_j, hi_j] gets the second-order barrier
+
+    alpha^2 (lo_j + delta - q_j) - 2 alpha qd_j  <=  qdd_j  <=  alpha^2 (hi_j - delta - q_j) - 2 alpha qd_j,
+
+which keeps h = hi_j - delta - q_j >= 0 (h'' + 2 alpha h' + alpha^2 h >= 0, critically damped). As
+qdd_j = [M^-1 (Qbar_0 + Q_r)]_j these are linear inequalities in Q_r; when the unconstrained
+optimum (34) violates one, the QP "min 1/2 |Qbar_0 + Q_r|^2 s.t. (32) and the barriers" is solved
+exactly by enumerating active sets (at most one bound per joint) and checking the KKT signs. While a
+bound is active the basic rows of (30) are released (the QP of eq. 34 plus the bounds): the pen
+equation (32) still holds, and the excess the finger cannot take goes to shoulder and elbow (and the
+wrist), in the proportions of the same criterion - section 5's "more involvement of the shoulder
+and the elbow".
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from biomech.errors import InfeasibleError
+
+#: default PD gains on the pen error (1/s^2, 1/s): critically damped at 60 rad/s
+KP_PEN, KD_PEN = 3600.0, 120.0
+#: default PD gains of the basic configuration toward its smooth motion: critically damped at 10 rad/s
+KP_BASIC, KD_BASIC = 100.0, 20.0
+#: default barrier rate (1/s) and margin (m or rad) of the joint-limit barrier
+ALPHA_LIMIT, DELTA_LIMIT = 60.0, 2e-4
+
+
+@dataclass(frozen=True)
+class DPStep:
+    """The DP quantities at one instant: Q (n,) the total control fed to the arm, Q_b, Q_r,
+    Qbar_0 (n,), qdd_r_opt (n_r,) of eq. (36), active (tuple of active limit rows)."""
+
+    Q: np.ndarray
+    Q_b: np.ndarray
+    Q_r: np.ndarray
+    Qbar_0: np.ndarray
+    qdd_r_opt: np.ndarray
+    active: tuple
+
+
+def inv2(S: np.ndarray) -> np.ndarray:
+    """Inverse of a 2x2 matrix (closed form; numpy's inv costs more than the whole formula)."""
+    a, b, c, d = S[0, 0], S[0, 1], S[1, 0], S[1, 1]
+    det = a * d - b * c
+    return np.array([[d, -b], [-c, a]]) / det
+
+
+def inv3_sym(W: np.ndarray) -> np.ndarray:
+    """Inverse of a symmetric 3x3 matrix by its adjugate."""
+    a, b, c = W[0, 0], W[0, 1], W[0, 2]
+    d, e, f = W[1, 1], W[1, 2], W[2, 2]
+    A, B, C = d * f - e * e, c * e - b * f, b * e - c * d
+    det = a * A + b * B + c * C
+    return np.array([[A, B, C], [B, a * f - c * c, b * c - a * e], [C, b * c - a * e, a * d - b * b]]) / det
+
+
+def pinv_rows(A: np.ndarray) -> np.ndarray:
+    """A^T (A A^T)^-1 for a full-row-rank A (m, n), m <= n: eq. (35)."""
+    if len(A) == 2:
+        return A.T @ inv2(A @ A.T)
+    return A.T @ np.linalg.inv(A @ A.T)
+
+
+def limit_bounds(q: np.ndarray, qd: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                 alpha: float = ALPHA_LIMIT, delta: float = DELTA_LIMIT) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper barrier bounds on qdd_j for joints with values q, qd and limits."""
+    with np.errstate(invalid="ignore"):
+        lo = alpha**2 * (lower + delta - q) - 2 * alpha * qd
+        hi = alpha**2 * (upper - delta - q) - 2 * alpha * qd
+    return np.where(np.isfinite(lower), lo, -np.inf), np.where(np.isfinite(upper), hi, np.inf)
+
+
+def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=None, hi=None,
+             ) -> tuple[np.ndarray, tuple]:
+    """u minimising 1/2 |u|^2 s.t. Aeq u = beq and lo <= G u <= hi (row-wise), and the active
+    rows as (row, +1 upper / -1 lower). Exact: closed form (eq. 34-35) when no bound is violated,
+    else the active set whose KKT multipliers have the right signs."""
+    u = pinv_rows(Aeq) @ beq
+    if G is None or _inside(G @ u, lo, hi):
+        return u, ()
+    n_eq, n = Aeq.shape
+    for size in range(1, min(len(G), n - n_eq) + 1):
+        for act in itertools.combinations(range(len(G)), size):
+            for signs in itertools.product((-1, 1), repeat=size):
+                bnd = np.array([hi[i] if s > 0 else lo[i] for i, s in zip(act, signs)])
+                if not np.all(np.isfinite(bnd)):
+                    continue
+                A = np.vstack([Aeq, G[list(act)]])
+                lam = np.linalg.solve(A @ A.T, np.concatenate([beq, bnd]))
+                v = A.T @ lam
+                if np.all(lam[n_eq:] * -np.array(signs) >= -1e-12) and _inside(G @ v, lo, hi, 1e-9):
+                    return v, tuple(zip(act, signs))
+    raise InfeasibleError("no joint-limit active set satisfies the pen constraint (32) and the barrier bounds; the letter cannot be written inside the joint limits from this state")
+
+
+def _inside(y, lo, hi, rtol=1e-12) -> bool:
+    tol = rtol * (1 + np.abs(y))
+    return bool(np.all(y >= lo - tol) and np.all(y <= hi + tol))
+
+
+def constraint_rows(Minv: np.ndarray, J: np.ndarray, A: np.ndarray, M_b: np.ndarray, a_b: np.ndarray,
+                    rdd_cmd: np.ndarray, consistent: bool, n_b: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """The equality constraints on u = Qbar_0 + Q_r: eq. (32), J M^-1 u = r''_cmd - A - J M^-1 M_b a_b,
+    and with ``consistent`` also the basic rows of (30), E_b^T M^-1 u = 0 (qdd_b = a_b)."""
+    JMi = J @ Minv
+    b = rdd_cmd - A - JMi @ (M_b @ a_b)
+    if not consistent:
+        return JMi, b
+    return np.vstack([JMi, Minv[:n_b]]), np.concatenate([b, np.zeros(n_b)])
+
+
+def dp_step(M: np.ndarray, Q_0: np.ndarray, J: np.ndarray, A: np.ndarray, Q_b: np.ndarray,
+            a_b: np.ndarray, rdd_cmd: np.ndarray, lim_lo=None, lim_hi=None, consistent: bool = True,
+            n_b: int = 2) -> DPStep:
+    """The optimal redundant control of eq. (30)-(36) at one state.
+
+    M (n, n); Q_0 (n,) = C + G; J (2, n); A (2,); Q_b (n,) of eq. (28); a_b (n_b,) the basic
+    acceleration; rdd_cmd (2,) m/s^2; lim_lo, lim_hi (n_r,) barrier bounds on qdd_r or None;
+    ``consistent``: also impose the basic rows of eq. (30) (see the module docstring). The
+    consistent optimum is computed in its reduced form qdd_r = W^-1 J_r^T (J_r W^-1 J_r^T)^-1
+    (r''_cmd - A - J_b a_b), u = M_r qdd_r; the tests check it against the stacked form and a QP
+    solver.
+    """
+    M_b, M_r = M[:, :n_b], M[:, n_b:]
+    Qbar_0 = Q_b - M_b @ a_b - Q_0                              # eq. (30)
+    active: tuple = ()
+    if consistent:
+        J_r = J[:, n_b:]
+        P = inv3_sym(M_r.T @ M_r) @ J_r.T if M_r.shape[1] == 3 else np.linalg.solve(M_r.T @ M_r, J_r.T)
+        qdd_r = P @ (inv2(J_r @ P) @ (rdd_cmd - A - J[:, :n_b] @ a_b))
+        u = M_r @ qdd_r
+        if lim_lo is not None and not _inside(qdd_r, lim_lo, lim_hi):
+            consistent = False   # a limit binds: release the basic configuration
+    if not consistent:
+        Minv = np.linalg.inv(M)
+        Aeq, beq = constraint_rows(Minv, J, A, M_b, a_b, rdd_cmd, False, n_b)
+        if lim_lo is None:
+            u, active = min_norm(Aeq, beq)
+        else:
+            u, active = min_norm(Aeq, beq, Minv[n_b:], lim_lo, lim_hi)
+        qdd_r = np.linalg.solve(M_r.T @ M_r, M_r.T @ u)         # eq. (36)
+    Q_r = u - Qbar_0                                            # eq. (34)
+    return DPStep(Q_b + Q_r, Q_b, Q_r, Qbar_0, qdd_r, active)

@@ -1,0 +1,205 @@
+"""Letters as pen paths in the writing plane: text from a single-stroke (Hershey) font, each stroke
+a smooth curve traversed with continuous velocity, pen-up moves between strokes.
+
+The writing plane is the world x-y plane of ``writer5`` (a table; z up, normal to the plane). Text
+is laid with its baseline along world +x and its "up" along world +y, as the letter "m" of the
+paper's Fig. 14 is drawn in its x-y axes.
+
+Geometry of a stroke. A Hershey glyph is a list of polylines on an integer grid. Each polyline is
+split at its sharp corners (turn angle above ``CORNER_DEG``); each piece is a *segment*: the straight
+line between its two points, or the natural cubic spline through its points parametrised by the
+normalised cumulative chord length u in [0, 1].
+
+Time law. A segment of duration T starting at t0 is traversed as r(t) = B(s(tau)) with
+tau = (t - t0)/T and the quintic s = 10 tau^3 - 15 tau^4 + 6 tau^5, so that
+
+    r_dot = B'(s) s_dot,   r_ddot = B''(s) s_dot^2 + B'(s) s_ddot,
+
+and the pen starts and stops every segment at rest with zero acceleration: velocity and
+acceleration are continuous along the whole path (C2), strokes included. Durations are
+T_i proportional to sqrt(max(L_i, L_MIN)) (L_i: chord length of segment i), which gives every
+segment the same peak acceleration, scaled so that the segments fill ``duration`` exactly.
+
+Defaults (the choices of this module): cap height ``size`` = 0.02 m (the "m" is then 13.3 mm tall
+and 15.2 mm wide in the ``futural`` font), ``duration`` = 1.0 s of writing per character, framed
+by ``rest`` = 0.2 s at rest before and after, and the text's baseline-left point at ``origin``
+(the writer puts it at the pen's rest position, about (-0.120, 0.403) m); a pen-up move goes
+from ``start`` to the first stroke.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from biomech.errors import InvalidInputError
+
+#: default Hershey font (Roman simplex: single-stroke, every printable ASCII character)
+DEFAULT_FONT = "futural"
+#: default cap height of the text, m
+DEFAULT_SIZE = 0.02
+#: default writing time per character, s
+SECONDS_PER_CHAR = 1.0
+#: polylines are split (the pen stops) where they turn by more than this, degrees
+CORNER_DEG = 75.0
+#: floor of the segment length in the duration rule T ~ sqrt(max(L, L_MIN)), m
+L_MIN = 1e-3
+#: the pen rests this long before and after writing, s
+REST = 0.2
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One smooth piece of the pen path: points (k, 2) in m, start time t0 and duration T in s,
+    pen_down False for a move between strokes."""
+
+    points: np.ndarray
+    t0: float
+    T: float
+    pen_down: bool
+
+    @property
+    def length(self) -> float:
+        """Chord length of the polyline through ``points``, m."""
+        return float(np.sum(np.linalg.norm(np.diff(self.points, axis=0), axis=1)))
+
+    def geometry(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """B(s), B'(s), B''(s) for s in [0, 1], each (len(s), 2)."""
+        p = self.points
+        if len(p) == 2:
+            d = p[1] - p[0]
+            return p[0] + s[:, None] * d, np.broadcast_to(d, (len(s), 2)), np.zeros((len(s), 2))
+        u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+        spline = CubicSpline(u / u[-1], p, bc_type="natural", axis=0)
+        return spline(s), spline(s, 1), spline(s, 2)
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """r, r_dot, r_ddot at times t inside [t0, t0 + T], each (len(t), 2), SI units."""
+        tau = np.clip((np.asarray(t, dtype=float) - self.t0) / self.T, 0.0, 1.0)
+        s = tau**3 * (10 - 15 * tau + 6 * tau**2)
+        sd = 30 * tau**2 * (1 - tau) ** 2 / self.T
+        sdd = 60 * tau * (1 - tau) * (1 - 2 * tau) / self.T**2
+        B, dB, ddB = self.geometry(s)
+        return B, dB * sd[:, None], ddB * (sd**2)[:, None] + dB * sdd[:, None]
+
+
+@dataclass(frozen=True)
+class PenPath:
+    """A pen path: consecutive segments covering [0, duration]; the text it writes."""
+
+    segments: tuple[Segment, ...]
+    text: str
+
+    @property
+    def duration(self) -> float:
+        last = self.segments[-1]
+        return last.t0 + last.T
+
+    def sample(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """r, r_dot, r_ddot (each (N, 2): m, m/s, m/s^2) and pen_down (N,) at times t (N,), s.
+        Times outside [0, duration] give the end points at rest."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        starts = np.array([s.t0 for s in self.segments])
+        idx = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
+        r, rd, rdd = np.zeros((len(t), 2)), np.zeros((len(t), 2)), np.zeros((len(t), 2))
+        down = np.zeros(len(t), dtype=bool)
+        for i in np.unique(idx):
+            k = idx == i
+            seg = self.segments[i]
+            r[k], rd[k], rdd[k] = seg.sample(t[k])
+            down[k] = seg.pen_down
+        return r, rd, rdd, down
+
+    def strokes(self, n_per_segment: int = 60) -> list[np.ndarray]:
+        """The pen-down curves, each (k, 2) m, sampled for drawing."""
+        out = []
+        for seg in self.segments:
+            if seg.pen_down:
+                out.append(seg.geometry(np.linspace(0.0, 1.0, n_per_segment))[0])
+        return out
+
+
+@lru_cache(maxsize=8)
+def _font(name: str):
+    from HersheyFonts import HersheyFonts
+
+    font = HersheyFonts()
+    if name not in font.default_font_names:
+        raise InvalidInputError(f"unknown Hershey font {name!r}; the fonts are: {', '.join(sorted(font.default_font_names))}")
+    font.load_default_font(name)
+    return font
+
+
+def glyph_polylines(text: str, size: float = DEFAULT_SIZE, font: str = DEFAULT_FONT) -> list[np.ndarray]:
+    """The polylines (each (k, 2), m) of ``text`` in a Hershey font, baseline-left at (0, 0), cap
+    height ``size``; x to the right, y up. Raises InvalidInputError for a character the font lacks."""
+    f = _font(font)
+    glyphs = f.all_glyphs
+    missing = sorted({c for c in text if c not in glyphs})
+    if missing:
+        printable = "".join(sorted(glyphs))
+        raise InvalidInputError(f"font {font!r} has no glyph for {', '.join(repr(c) for c in missing)}; it has the characters {printable!r}")
+    opts = f.render_options
+    k = size / float(opts["base_line"] - opts["cap_line"])
+    x0, out = 0.0, []
+    for c in text:
+        g = glyphs[c]
+        for stroke in g.strokes:
+            p = np.array([[(x - g.left_offset) * k + x0, (opts["base_line"] - y) * k] for x, y in stroke], dtype=float)
+            keep = np.concatenate([[True], np.linalg.norm(np.diff(p, axis=0), axis=1) > 1e-12])
+            if keep.sum() >= 2:
+                out.append(p[keep])
+        x0 += g.char_width * k
+    return out
+
+
+def split_at_corners(p: np.ndarray, corner_deg: float = CORNER_DEG) -> list[np.ndarray]:
+    """Split a polyline (k, 2) at the vertices where it turns by more than ``corner_deg``."""
+    d = np.diff(p, axis=0)
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.abs((np.diff(ang) + np.pi) % (2 * np.pi) - np.pi)
+    cuts = [0] + [i + 1 for i in np.flatnonzero(turn > np.radians(corner_deg))] + [len(p) - 1]
+    return [p[a : b + 1] for a, b in zip(cuts[:-1], cuts[1:])]
+
+
+def text_path(text: str, start, origin=None, size: float = DEFAULT_SIZE, duration: float | None = None,
+              font: str = DEFAULT_FONT, rest: float = REST) -> PenPath:
+    """The pen path writing ``text``: ``rest`` s at rest at ``start`` (2,) m, a pen-up move to the
+    first stroke, the strokes (split at corners) with pen-up moves between them in ``duration`` s
+    (default SECONDS_PER_CHAR per character), then ``rest`` s at rest. The text's baseline-left
+    point is ``origin`` (default ``start``); cap height ``size`` m. The time law and duration rule
+    are in the module docstring; the path lasts duration + 2 rest."""
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidInputError(f"text must be a non-empty string with at least one visible character, got {text!r}")
+    if duration is None:
+        duration = SECONDS_PER_CHAR * len(text)
+    if not np.isfinite(duration) or duration <= 0:
+        raise InvalidInputError(f"duration must be a positive number of seconds, got {duration!r}")
+    if not np.isfinite(rest) or rest < 0:
+        raise InvalidInputError(f"rest must be a non-negative number of seconds, got {rest!r}")
+    if not np.isfinite(size) or size <= 0:
+        raise InvalidInputError(f"size (cap height) must be a positive length in metres, got {size!r}")
+    start = np.asarray(start, dtype=float).reshape(2)
+    origin = start if origin is None else np.asarray(origin, dtype=float).reshape(2)
+    pieces: list[tuple[np.ndarray, bool]] = []
+    pen = start
+    for poly in glyph_polylines(text, size, font):
+        poly = poly + origin
+        if np.linalg.norm(poly[0] - pen) > 1e-9:
+            pieces.append((np.array([pen, poly[0]]), False))
+        pieces += [(p, True) for p in split_at_corners(poly)]
+        pen = poly[-1]
+    if not pieces:
+        raise InvalidInputError(f"text {text!r} has no strokes to write in font {font!r}")
+    weights = np.sqrt(np.maximum([np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)) for p, _ in pieces], L_MIN))
+    T = duration * weights / weights.sum()
+    t0 = rest + np.concatenate([[0.0], np.cumsum(T)[:-1]])
+    segs = tuple(Segment(p, float(a), float(b), down) for (p, down), a, b in zip(pieces, t0, T))
+    if rest > 0:
+        end = pieces[-1][0][-1]
+        segs = (Segment(np.array([start, start]), 0.0, rest, False),) + segs + (
+            Segment(np.array([end, end]), rest + duration, rest, False),)
+    return PenPath(segs, text)
