@@ -47,7 +47,13 @@ and eq. (34)-(35) keep their form with J M^-1 replaced by the stacked rows [J M^
     Q_r,opt = -Qbar_0 + [J M^-1; E_b^T M^-1]^# [r''_cmd - A - J M^-1 M_b a_b; 0].
 
 Equivalently qdd_r,opt = W^-1 J_r^T (J_r W^-1 J_r^T)^-1 (r''_cmd - A - J_b a_b): the basic
-configuration moves exactly on its smooth global motion and the redundancy writes the rest. We
+configuration moves exactly on its smooth global motion and the redundancy writes the rest.
+
+Self-motion (our addition, method "dp"). Eq. (29) fixes qdd_r only up to the one-dimensional null
+space of J_r, and nothing in it keeps q_r from drifting along that self-motion over a long text.
+The criterion is therefore taken about qdd_r0 = -K_d,self qd_r - K_p,self (q_r - q_r(0)):
+1/2 (qdd_r - qdd_r0)^T W (qdd_r - qdd_r0), which changes only the null-space part of qdd_r
+(K = 0 is eq. 29). We
 integrate the true forward dynamics (see :mod:`biomech.writing.simulate`) and record eq. (36) next
 to it.
 
@@ -56,14 +62,17 @@ limits [lo_j, hi_j] gets the second-order barrier
 
     alpha^2 (lo_j + delta - q_j) - 2 alpha qd_j  <=  qdd_j  <=  alpha^2 (hi_j - delta - q_j) - 2 alpha qd_j,
 
-which keeps h = hi_j - delta - q_j >= 0 (h'' + 2 alpha h' + alpha^2 h >= 0, critically damped). As
-qdd_j = [M^-1 (Qbar_0 + Q_r)]_j these are linear inequalities in Q_r; when the unconstrained
-optimum (34) violates one, the QP "min 1/2 |Qbar_0 + Q_r|^2 s.t. (32) and the barriers" is solved
-exactly by enumerating active sets (at most one bound per joint) and checking the KKT signs. While a
-bound is active the basic rows of (30) are released (the QP of eq. 34 plus the bounds): the pen
-equation (32) still holds, and the excess the finger cannot take goes to shoulder and elbow (and the
-wrist), in the proportions of the same criterion - section 5's "more involvement of the shoulder
-and the elbow".
+which keeps h = hi_j - delta - q_j >= 0 (h'' + 2 alpha h' + alpha^2 h >= 0, critically damped).
+Method "dp": when the optimum qdd_r,opt violates a bound it is saturated, qdd_r = clip(qdd_r,opt),
+and the pen acceleration the saturated joints cannot give is handed to the basic configuration,
+
+    qdd_b = a_b + J_b^-1 J_r (qdd_r,opt - qdd_r),
+
+so eq. (32) still holds exactly and the excess goes to shoulder and elbow, nowhere else - section
+5's "more involvement of the shoulder and the elbow" for the letters d, t, l, j, g. Method "dp34":
+the barriers are inequalities of the QP "min 1/2 |Qbar_0 + Q_r|^2 s.t. (32)" (qdd_j =
+[M^-1 (Qbar_0 + Q_r)]_j is linear in Q_r), solved exactly by enumerating active sets (at most one
+bound per joint) and checking the KKT signs.
 """
 
 from __future__ import annotations
@@ -77,8 +86,10 @@ from biomech.errors import InfeasibleError
 
 #: default PD gains on the pen error (1/s^2, 1/s): critically damped at 60 rad/s
 KP_PEN, KD_PEN = 3600.0, 120.0
-#: default PD gains of the basic configuration toward its smooth motion: critically damped at 10 rad/s
-KP_BASIC, KD_BASIC = 100.0, 20.0
+#: default PD gains of the basic configuration toward its smooth motion: critically damped at 2 rad/s
+KP_BASIC, KD_BASIC = 4.0, 4.0
+#: default self-motion gains of the redundancy toward q_r(0) (method "dp"): critically damped at 5 rad/s
+KP_SELF, KD_SELF = 25.0, 10.0
 #: default barrier rate (1/s) and margin (m or rad) of the joint-limit barrier
 ALPHA_LIMIT, DELTA_LIMIT = 60.0, 2e-4
 
@@ -86,7 +97,9 @@ ALPHA_LIMIT, DELTA_LIMIT = 60.0, 2e-4
 @dataclass(frozen=True)
 class DPStep:
     """The DP quantities at one instant: Q (n,) the total control fed to the arm, Q_b, Q_r,
-    Qbar_0 (n,), qdd_r_opt (n_r,) of eq. (36), active (tuple of active limit rows)."""
+    Qbar_0 (n,), qdd_r_opt (n_r,) the redundant acceleration (eq. 36; for "dp" it is also the
+    arm's true qdd_r, saturated where a limit binds), active (tuple of (joint, +1 upper / -1
+    lower) limit rows that bind)."""
 
     Q: np.ndarray
     Q_b: np.ndarray
@@ -169,27 +182,37 @@ def constraint_rows(Minv: np.ndarray, J: np.ndarray, A: np.ndarray, M_b: np.ndar
 
 def dp_step(M: np.ndarray, Q_0: np.ndarray, J: np.ndarray, A: np.ndarray, Q_b: np.ndarray,
             a_b: np.ndarray, rdd_cmd: np.ndarray, lim_lo=None, lim_hi=None, consistent: bool = True,
-            n_b: int = 2) -> DPStep:
+            qdd_r0=None, n_b: int = 2) -> DPStep:
     """The optimal redundant control of eq. (30)-(36) at one state.
 
     M (n, n); Q_0 (n,) = C + G; J (2, n); A (2,); Q_b (n,) of eq. (28); a_b (n_b,) the basic
     acceleration; rdd_cmd (2,) m/s^2; lim_lo, lim_hi (n_r,) barrier bounds on qdd_r or None;
-    ``consistent``: also impose the basic rows of eq. (30) (see the module docstring). The
-    consistent optimum is computed in its reduced form qdd_r = W^-1 J_r^T (J_r W^-1 J_r^T)^-1
-    (r''_cmd - A - J_b a_b), u = M_r qdd_r; the tests check it against the stacked form and a QP
-    solver.
+    ``consistent``: also impose the basic rows of eq. (30) (see the module docstring); qdd_r0
+    (n_r,): the self-motion target of the consistent criterion 1/2 (qdd_r - qdd_r0)^T W (qdd_r -
+    qdd_r0) (None: 0, the paper's eq. 29). The consistent optimum is computed in its reduced form
+    qdd_r = qdd_r0 + W^-1 J_r^T (J_r W^-1 J_r^T)^-1 (r''_cmd - A - J_b a_b - J_r qdd_r0),
+    u = M_r qdd_r; the tests check it against the stacked form and a QP solver.
     """
     M_b, M_r = M[:, :n_b], M[:, n_b:]
     Qbar_0 = Q_b - M_b @ a_b - Q_0                              # eq. (30)
     active: tuple = ()
     if consistent:
-        J_r = J[:, n_b:]
+        J_b, J_r = J[:, :n_b], J[:, n_b:]
         P = inv3_sym(M_r.T @ M_r) @ J_r.T if M_r.shape[1] == 3 else np.linalg.solve(M_r.T @ M_r, J_r.T)
-        qdd_r = P @ (inv2(J_r @ P) @ (rdd_cmd - A - J[:, :n_b] @ a_b))
+        rhs = rdd_cmd - A - J_b @ a_b
+        if qdd_r0 is None:
+            qdd_r = P @ (inv2(J_r @ P) @ rhs)
+        else:
+            qdd_r = qdd_r0 + P @ (inv2(J_r @ P) @ (rhs - J_r @ qdd_r0))
         u = M_r @ qdd_r
         if lim_lo is not None and not _inside(qdd_r, lim_lo, lim_hi):
-            consistent = False   # a limit binds: release the basic configuration
-    if not consistent:
+            # a limit binds: saturate, and hand the excess pen acceleration to shoulder and elbow
+            qdd_c = np.clip(qdd_r, lim_lo, lim_hi)
+            d_b = inv2(J_b) @ (J_r @ (qdd_r - qdd_c))
+            active = tuple((int(i), 1 if qdd_r[i] > lim_hi[i] else -1) for i in np.flatnonzero(qdd_c != qdd_r))
+            qdd_r = qdd_c
+            u = M_b @ d_b + M_r @ qdd_r
+    else:
         Minv = np.linalg.inv(M)
         Aeq, beq = constraint_rows(Minv, J, A, M_b, a_b, rdd_cmd, False, n_b)
         if lim_lo is None:

@@ -119,11 +119,14 @@ def make_plan(model, text: str = "m", size: float = letters.DEFAULT_SIZE, durati
 
 
 def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PEN, dp.KD_PEN),
-        gains_basic=(dp.KP_BASIC, dp.KD_BASIC), progress=None) -> Writing:
+        gains_basic=(dp.KP_BASIC, dp.KD_BASIC), gains_self=(dp.KP_SELF, dp.KD_SELF),
+        progress=None) -> Writing:
     """Write the planned text: ``method`` "dp" (eq. 29-36 with the basic rows of eq. 30 imposed),
     "dp34" (eq. 34 as printed), both with the joint-limit barrier if ``limits``, or "pinv" (the
     baseline, :mod:`biomech.writing.baseline`). ``progress``: a callable taking the number of steps
-    done since the last call (e.g. ``tqdm.update``), called every 100 steps."""
+    done since the last call (e.g. ``tqdm.update``), called every 100 steps. Gains: PD on the pen
+    error, PD of the basic configuration toward q_b,s, self-motion of the redundancy toward
+    q_r(0) (method "dp" only; (0, 0) gives the paper's eq. 29 exactly)."""
     if method not in METHODS:
         raise InvalidInputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     model = plan.model
@@ -133,6 +136,7 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
     h = plan.t[1] - plan.t[0]
     kp, kd = gains_pen
     kpb, kdb = gains_basic
+    kps, kds = gains_self
     lower, upper = model.lower[N_B:], model.upper[N_B:]
     q = np.empty((N, n))
     qd = np.empty((N, n))
@@ -155,8 +159,11 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
             lo, hi = dp.limit_bounds(qk[N_B:], vk[N_B:], lower, upper)
         if method != "pinv":
             a_b = qdd_ff[k] + kpb * (plan.q_bs[k] - qk[:N_B]) + kdb * (plan.qd_bs[k] - vk[:N_B])
+            qdd_r0 = None
+            if method == "dp" and (kps or kds):
+                qdd_r0 = -kds * vk[N_B:] - kps * (qk[N_B:] - plan.q0[N_B:])
             s = dp.dp_step(st.M, st.Q_0, st.J, st.A, plan.Q_b[k], a_b, rdd_cmd, lo, hi,
-                           method == "dp", N_B)
+                           method == "dp", qdd_r0, N_B)
             Q[k], Q_r[k], qdd_r_opt[k] = s.Q, s.Q_r, s.qdd_r_opt
             limit_steps += bool(s.active)
         else:
