@@ -21,7 +21,7 @@ T_i proportional to sqrt(max(L_i, L_MIN)) (L_i: chord length of segment i), whic
 segment the same peak acceleration, scaled so that the segments fill ``duration`` exactly.
 
 Defaults (the choices of this module): cap height ``size`` = 0.02 m (the "m" is then 13.3 mm tall
-and 15.2 mm wide in the ``futural`` font), ``duration`` = 1.0 s of writing per character, framed
+and 21 mm wide in the ``futural`` font), ``duration`` = 1.0 s of writing per character, framed
 by ``rest`` = 0.2 s at rest before and after, and the text's baseline-left point at ``origin``
 (the writer puts it at the pen's rest position, about (-0.120, 0.403) m); a pen-up move goes
 from ``start`` to the first stroke.
