@@ -30,3 +30,5 @@ def assert_close(a, b, rel=DYNAMICS_REL, what="") -> None:
     scale = max(float(np.max(np.abs(b))) if b.size else 0.0, DYNAMICS_ABS / rel)
     err = float(np.max(np.abs(a - b))) if a.size else 0.0
     assert err <= rel * scale, f"{what}: max abs error {err:.3e} > {rel:.1e} x scale {scale:.3e}"
+#: central differences on the 2 ms control grid of a C2 path (first order where the jerk jumps)
+GRID_DIFF_REL = 5e-2

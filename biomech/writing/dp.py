@@ -91,7 +91,7 @@ KP_BASIC, KD_BASIC = 4.0, 4.0
 #: default self-motion gains of the redundancy toward q_r(0) (method "dp"): critically damped at 5 rad/s
 KP_SELF, KD_SELF = 25.0, 10.0
 #: default barrier rate (1/s) and margin (m or rad) of the joint-limit barrier
-ALPHA_LIMIT, DELTA_LIMIT = 60.0, 2e-4
+ALPHA_LIMIT, DELTA_LIMIT = 100.0, 2e-4
 
 
 @dataclass(frozen=True)
