@@ -21,6 +21,7 @@ COMMAND_MODULES = [
     "biomech.viz.cli",
     "biomech.locomotion.leg_gait",
     "biomech.locomotion.passive.cli",
+    "biomech.writing.cli",
 ]
 
 

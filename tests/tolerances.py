@@ -32,3 +32,5 @@ def assert_close(a, b, rel=DYNAMICS_REL, what="") -> None:
     assert err <= rel * scale, f"{what}: max abs error {err:.3e} > {rel:.1e} x scale {scale:.3e}"
 #: meshcat stores mesh vertices as float32: absolute error (m) for points within a few metres
 FLOAT32_M = 1e-6
+#: central differences on the 2 ms control grid of a C2 path (first order where the jerk jumps)
+GRID_DIFF_REL = 5e-2
