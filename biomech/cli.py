@@ -18,6 +18,10 @@ from biomech.errors import BiomechError
 COMMAND_MODULES = [
     "biomech.models.cli",
     "biomech.crosscheck",
+    "biomech.viz.cli",
+    "biomech.locomotion.leg_gait",
+    "biomech.locomotion.passive.cli",
+    "biomech.writing.cli",
 ]
 
 
