@@ -43,6 +43,19 @@ def test_frame_placements_match_pinocchio(tree, rng):
             assert_close(p, oMf.translation, what=f"p {link}")
 
 
+def test_large_angles_keep_full_precision(tree, rng):
+    """Eq. (4) with cos q and sin q of the angle itself: no loss of precision for |q| >> 2 pi."""
+    ch, model = tree
+    data = model.createData()
+    q = random_state(ch, rng)[0] + rng.choice([-1.0, 1.0], ch.n) * 1e8 * (ch.data.xi == 0)
+    pin.framesForwardKinematics(model, data, pinocchio_q(model, ch, q))
+    for link in ch.link_names:
+        R, p = ch.frame_placement(q, link)
+        oMf = data.oMf[model.getFrameId(link, pin.BODY)]
+        assert_close(R, oMf.rotation, what=f"R {link}")
+        assert_close(p, oMf.translation, what=f"p {link}")
+
+
 def _fd(f, q, h=1e-6):
     """Central differences of f along every coordinate: (..., n) stacked last."""
     cols = []

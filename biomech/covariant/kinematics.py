@@ -15,10 +15,6 @@ from biomech.covariant.rodrigues import cross
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
-#: sin(w q + offset) = (1, sin q, cos q)
-_TRIG_W = np.array([0.0, 1.0, 1.0])
-_TRIG_OFFSET = np.array([np.pi / 2, 0.0, np.pi / 2])
-
 
 @dataclass
 class Placements:
@@ -62,9 +58,11 @@ def placements(topo: Topology, q: np.ndarray) -> Placements:
     """
     n = q.shape[-1]
     coef = np.empty(q.shape[:-1] + (n + 1, 4))
-    coef[..., :n, :3] = np.sin(q[..., None] * _TRIG_W + _TRIG_OFFSET)  # 1, sin q, cos q
+    coef[..., 0] = 1.0
+    coef[..., :n, 1] = np.sin(q)
+    coef[..., :n, 2] = np.cos(q)
     coef[..., :n, 3] = q
-    coef[..., n, :] = (1.0, 0.0, 1.0, 0.0)
+    coef[..., n, 1:] = (0.0, 1.0, 0.0)
     X = (coef[..., None, :] @ topo.basis).reshape(coef.shape[:-1] + (4, 4))
     for P in topo.jumps:
         X = X[..., P, :, :] @ X
