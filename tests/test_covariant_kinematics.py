@@ -44,10 +44,10 @@ def test_frame_placements_match_pinocchio(tree, rng):
 
 
 def test_large_angles_keep_full_precision(tree, rng):
-    """Eq. (4) with cos q and sin q of the angle itself: no loss of precision for |q| >> 2 pi."""
+    """Eq. (4) with cos q and sin q of the angle itself: no loss of precision for |q| >> 2 pi (here 1e12 rad)."""
     ch, model = tree
     data = model.createData()
-    q = random_state(ch, rng)[0] + rng.choice([-1.0, 1.0], ch.n) * 1e8 * (ch.data.xi == 0)
+    q = random_state(ch, rng)[0] + rng.choice([-1.0, 1.0], ch.n) * 1e12 * (ch.data.xi == 0)
     pin.framesForwardKinematics(model, data, pinocchio_q(model, ch, q))
     for link in ch.link_names:
         R, p = ch.frame_placement(q, link)
