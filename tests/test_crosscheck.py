@@ -82,3 +82,30 @@ def test_random_states_respect_limits():
     for _ in range(20):
         q = random_state(ch, rng)[0]
         assert np.all(q >= ch.data.lower) and np.all(q <= ch.data.upper)
+
+
+#: example-robot-data files the engine refuses, and why (everything else must agree)
+ERD_REFUSED = {
+    "hector_description/robots/quadrotor_base.urdf": "has no moving joint",
+    "iris_description/robots/iris_simple.urdf": "has no moving joint",
+    "romeo_description/urdf/romeo.urdf": "metric a\\(q\\) is singular",
+    "romeo_description/urdf/romeo_laas_small.urdf": "metric a\\(q\\) is singular",
+    "ur_description/urdf/ur3.urdf": "has no <link>",  # an empty xacro leftover
+}
+
+
+@pytest.mark.slow
+def test_every_example_robot_data_urdf_agrees_or_is_refused_clearly():
+    """All 70 files of example-robot-data (trees up to 101 DOF): one state each, without Gamma."""
+    from tests.erd import ROBOTS
+
+    files = sorted(ROBOTS.glob("**/*.urdf"))
+    assert len(files) > 60
+    for path in files:
+        rel = str(path.relative_to(ROBOTS))
+        if rel in ERD_REFUSED:
+            with pytest.raises(biomech.BiomechError, match=ERD_REFUSED[rel]):
+                crosscheck(path, samples=1, seed=0, mimic="independent", gamma=False)
+            continue
+        report = crosscheck(path, samples=1, seed=0, mimic="independent", gamma=False)
+        assert report.passed, f"{rel}\n{report.table()}"
