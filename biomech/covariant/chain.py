@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
@@ -68,7 +69,7 @@ class Chain:
             raise InvalidInputError(
                 f"{what} must have shape (n,) or (N, n) with n = {self.n}; got {x.shape}"
             )
-        if not np.isfinite(x.sum()) and not np.all(np.isfinite(x)):
+        if not math.isfinite(x.sum()) and not np.all(np.isfinite(x)):
             raise InvalidInputError(f"{what} has non-finite entries")
         return x
 

@@ -41,21 +41,21 @@ def metric_derivatives(
     Pc = composite_pseudo_inertias(topo, pl)
     lead = S.shape[:-3]
     # S_g S_a for all pairs as one product: rows (g, k), columns (a, m)
-    SS = S[..., :3].reshape(lead + (3 * n, 3)) @ np.swapaxes(S, -3, -2).reshape(lead + (3, 4 * n))
+    SS = S[..., :3].reshape(lead + (3 * n, 3)) @ S.swapaxes(-3, -2).reshape(lead + (3, 4 * n))
     SS = SS.reshape(lead + (n, 3, n, 4))
-    Z = np.swapaxes(SS - np.swapaxes(SS, -4, -2), -3, -2).reshape(lead + (n, n, 12))  # [S_g, S_a]
+    Z = (SS - SS.swapaxes(-4, -2)).swapaxes(-3, -2).reshape(lead + (n, n, 12))  # [S_g, S_a]
     # S_b Pc_h for all pairs: rows (b, k), columns (h, m), reordered to (h, b, (k, m))
-    W = S.reshape(lead + (3 * n, 4)) @ np.swapaxes(Pc, -3, -2).reshape(lead + (4, 4 * n))
+    W = S.reshape(lead + (3 * n, 4)) @ Pc.swapaxes(-3, -2).reshape(lead + (4, 4 * n))
     nd = len(lead)
     W = W.reshape(lead + (n, 3, n, 4)).transpose(tuple(range(nd)) + (nd + 2, nd, nd + 1, nd + 3))
     Wf = W.reshape(lead + (n * n, 12))
     below, comparable = masks
-    G1 = np.take(Wf, topo.deeper_flat, axis=-2).reshape(lead + (n, n, 12)) * comparable
+    G1 = Wf.take(topo.deeper_flat, axis=-2).reshape(lead + (n, n, 12)) * comparable
     Z = Z * below  # [S_g, S_a] for a < g only
     # first term: <Z[g, a], G1[g, b]>, second: <W[g, a], Z[g, b]> (needs b < g, carried by Z)
-    D = Z @ np.swapaxes(G1, -1, -2) + Wf.reshape(lead + (n, n, 12)) @ np.swapaxes(Z, -1, -2)
+    D = Z @ G1.swapaxes(-1, -2) + Wf.reshape(lead + (n, n, 12)) @ Z.swapaxes(-1, -2)
     D = D * topo.half_prec
-    return -(D + np.swapaxes(D, -1, -2))
+    return -(D + D.swapaxes(-1, -2))
 
 
 def christoffel_first(dM: np.ndarray) -> np.ndarray:
@@ -67,7 +67,7 @@ def christoffel_first(dM: np.ndarray) -> np.ndarray:
         (..., n, n, n), symmetric in a, b; units of a per rad (or per m).
     """
     # d_b a_ca = dM[b, a, c] (a is symmetric); d_c a_ab = dM[c, a, b]
-    return 0.5 * (dM + np.swapaxes(dM, -3, -2) - np.moveaxis(dM, -3, -1))
+    return 0.5 * (dM + dM.swapaxes(-3, -2) - np.moveaxis(dM, -3, -1))
 
 
 def christoffel_second(a: np.ndarray, G1: np.ndarray) -> np.ndarray:
@@ -78,5 +78,5 @@ def christoffel_second(a: np.ndarray, G1: np.ndarray) -> np.ndarray:
         G1: (..., n, n, n) Christoffel symbols of the first kind.
     """
     n = a.shape[-1]
-    rhs = np.swapaxes(G1.reshape(G1.shape[:-3] + (n * n, n)), -1, -2)  # (..., d, ab)
-    return np.swapaxes(np.linalg.solve(a, rhs), -1, -2).reshape(G1.shape)
+    rhs = G1.reshape(G1.shape[:-3] + (n * n, n)).swapaxes(-1, -2)  # (..., d, ab)
+    return np.linalg.solve(a, rhs).swapaxes(-1, -2).reshape(G1.shape)

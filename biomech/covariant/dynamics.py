@@ -87,7 +87,7 @@ def inverse_dynamics(
     A = topo.S @ (Sf * qdd[..., None] + Sd.reshape(Sf.shape) * qd[..., None])
     acc = A.reshape(S.shape) + V[..., :3] @ V - gravity_matrix(g)
     F = topo.S.T @ (acc @ pseudo_inertias(topo, pl)).reshape(Sf.shape)
-    return np.einsum("...bk,...bk->...b", Sf, F)
+    return (Sf * F).sum(axis=-1)
 
 
 def forward_dynamics(a: np.ndarray, Q: np.ndarray, bias: np.ndarray) -> np.ndarray:

@@ -65,9 +65,9 @@ def placements(topo: Topology, q: np.ndarray) -> Placements:
     coef[..., n, 1:] = (0.0, 1.0, 0.0)
     X = (coef[..., None, :] @ topo.basis).reshape(coef.shape[:-1] + (4, 4))
     for P in topo.jumps:
-        X = X[..., P, :, :] @ X
+        X = X.take(P, axis=-3) @ X
     X = X[..., :n, :, :]
-    ec = np.swapaxes(X @ topo.body_vectors, -1, -2)  # (..., n, 3 columns, 4)
+    ec = (X @ topo.body_vectors).swapaxes(-1, -2)  # (..., n, 3 columns, 4)
     e_rev, c1, e_pri = ec[..., 0, :3], ec[..., 1, :], ec[..., 2, :3]
     return Placements(
         X, X[..., :3, :3], X[..., :3, 3], e_rev + e_pri, c1[..., :3], e_rev, e_pri, c1
@@ -92,7 +92,7 @@ def point_T(data: ChainData, topo: Topology, pl: Placements, body: int, P: np.nd
     xib = (1.0 - data.xi) * mask
     T = xib[:, None] * cross(pl.e, P[..., None, :] - pl.O) + (data.xi * mask)[:, None] * pl.e
     W = xib[:, None] * pl.e
-    return np.swapaxes(T, -1, -2), np.swapaxes(W, -1, -2)
+    return T.swapaxes(-1, -2), W.swapaxes(-1, -2)
 
 
 def mass_centre_T(data: ChainData, topo: Topology, pl: Placements):

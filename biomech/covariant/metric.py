@@ -22,9 +22,9 @@ def metric(data: ChainData, topo: Topology, pl: Placements) -> np.ndarray:
     S = twists(pl)
     Y = S @ composite_pseudo_inertias(topo, pl)  # S_b Pc_b (top rows)
     n = data.n
-    U = S.reshape(S.shape[:-3] + (n, 12)) @ np.swapaxes(Y.reshape(Y.shape[:-3] + (n, 12)), -1, -2)
+    U = S.reshape(S.shape[:-3] + (n, 12)) @ Y.reshape(Y.shape[:-3] + (n, 12)).swapaxes(-1, -2)
     U = U * topo.half_prec
-    return U + np.swapaxes(U, -1, -2)
+    return U + U.swapaxes(-1, -2)
 
 
 def kinetic_energy(a: np.ndarray, qd: np.ndarray) -> np.ndarray:

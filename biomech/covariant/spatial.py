@@ -48,7 +48,7 @@ def twists(pl: Placements) -> np.ndarray:
 def pseudo_inertias(topo: Topology, pl: Placements) -> np.ndarray:
     """P_i = X_i P_i^loc X_i^T of every body in the root frame, (..., n, 4, 4)."""
     if pl.P is None:
-        pl.P = (pl.X @ topo.pseudo_inertia) @ np.swapaxes(pl.X, -1, -2)
+        pl.P = (pl.X @ topo.pseudo_inertia) @ pl.X.swapaxes(-1, -2)
     return pl.P
 
 
