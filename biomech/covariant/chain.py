@@ -69,7 +69,7 @@ class Chain:
             raise InvalidInputError(
                 f"{what} must have shape (n,) or (N, n) with n = {self.n}; got {x.shape}"
             )
-        if not math.isfinite(x.sum()) and not np.all(np.isfinite(x)):
+        if not math.isfinite(x @ x if x.ndim == 1 else x.sum()) and not np.all(np.isfinite(x)):
             raise InvalidInputError(f"{what} has non-finite entries")
         return x
 

@@ -82,9 +82,10 @@ def inverse_dynamics(
     n = data.n
     S = twists(pl)  # (..., n, 3, 4), top rows
     Sf = S.reshape(S.shape[:-3] + (n, 12))
-    V = (topo.S @ (Sf * qd[..., None])).reshape(S.shape)
-    Sd = V[..., :3] @ S - S[..., :3] @ V  # [V_b, S_b]
-    A = topo.S @ (Sf * qdd[..., None] + Sd.reshape(Sf.shape) * qd[..., None])
+    Sq = (Sf * qd[..., None]).reshape(S.shape)  # S_b qd^b
+    V = (topo.S @ Sq.reshape(Sf.shape)).reshape(S.shape)
+    Sdq = V[..., :3] @ Sq - Sq[..., :3] @ V  # [V_b, S_b] qd^b
+    A = topo.S @ (Sf * qdd[..., None] + Sdq.reshape(Sf.shape))
     acc = A.reshape(S.shape) + V[..., :3] @ V - gravity_matrix(g)
     F = topo.S.T @ (acc @ pseudo_inertias(topo, pl)).reshape(Sf.shape)
     return (Sf * F).sum(axis=-1)
