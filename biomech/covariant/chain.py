@@ -160,12 +160,12 @@ class Chain:
 
     def christoffel_first(self, q) -> np.ndarray:
         """Eq. (11): G[..., a, b, c] = Gamma_{ab,c}, (..., n, n, n)."""
-        return _chr.christoffel_first(self.metric_derivatives(q))
+        return _chr.christoffel_first(self.data, self.topo, self._masks, self._placements(q))
 
     def christoffel_second(self, q) -> np.ndarray:
         """Eq. (15): G2[..., a, b, c] = Gamma^c_{ab}, (..., n, n, n)."""
         pl = self._placements(q)
-        G1 = _chr.christoffel_first(_chr.metric_derivatives(self.data, self.topo, self._masks, pl))
+        G1 = _chr.christoffel_first(self.data, self.topo, self._masks, pl)
         return _chr.christoffel_second(_met.metric(self.data, self.topo, pl), G1)
 
     def coriolis(self, q, qd) -> np.ndarray:

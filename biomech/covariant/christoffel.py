@@ -32,42 +32,56 @@ def derivative_masks(topo: Topology) -> tuple[np.ndarray, np.ndarray]:
     return strict.T[:, :, None].astype(float), topo.comparable[:, :, None].astype(float)
 
 
-def metric_derivatives(
-    data: ChainData, topo: Topology, masks: tuple[np.ndarray, np.ndarray], pl: Placements
+def _half_derivatives(
+    data: ChainData,
+    topo: Topology,
+    masks: tuple[np.ndarray, np.ndarray],
+    pl: Placements,
+    scale: float,
 ) -> np.ndarray:
-    """d a_ab / d q^g of the metric of eq. (10), analytically; dM[..., g, a, b], (..., n, n, n)."""
+    """scale * d a_ab / d q^g on the half a <= b (1/2 on a = b): D[..., g, a, b]."""
     n = data.n
     S = twists(pl)  # (..., n, 3, 4)
     Pc = composite_pseudo_inertias(topo, pl)
     lead = S.shape[:-3]
-    # S_g S_a for all pairs as one product: rows (g, k), columns (a, m)
+    nd = len(lead)
+    # S_g S_a for all pairs as one product, rows (g, k), columns (a, m); then [S_g, S_a] in the
+    # layout (g, a, (k, m)) from two strided views
     SS = S[..., :3].reshape(lead + (3 * n, 3)) @ S.swapaxes(-3, -2).reshape(lead + (3, 4 * n))
     SS = SS.reshape(lead + (n, 3, n, 4))
-    Z = (SS - SS.swapaxes(-4, -2)).swapaxes(-3, -2).reshape(lead + (n, n, 12))  # [S_g, S_a]
-    # S_b Pc_h for all pairs: rows (b, k), columns (h, m), reordered to (h, b, (k, m))
-    W = S.reshape(lead + (3 * n, 4)) @ Pc.swapaxes(-3, -2).reshape(lead + (4, 4 * n))
-    nd = len(lead)
-    W = W.reshape(lead + (n, 3, n, 4)).transpose(tuple(range(nd)) + (nd + 2, nd, nd + 1, nd + 3))
-    Wf = W.reshape(lead + (n * n, 12))
-    below, comparable = masks
-    G1 = Wf.take(topo.deeper_flat, axis=-2).reshape(lead + (n, n, 12)) * comparable
-    Z = Z * below  # [S_g, S_a] for a < g only
-    # first term: <Z[g, a], G1[g, b]>, second: <W[g, a], Z[g, b]> (needs b < g, carried by Z)
+    ax = tuple(range(nd))
+    Z = np.subtract(
+        SS.transpose(ax + (nd, nd + 2, nd + 1, nd + 3)),
+        SS.transpose(ax + (nd + 2, nd, nd + 1, nd + 3)),
+    )
+    Z = Z.reshape(lead + (n, n, 12)) * masks[0]  # [S_g, S_a] for a < g only
+    # W[h, b] = S_b Pc_h, batched over h, directly in the layout (h, (b, k), m)
+    Wf = (S.reshape(lead + (1, 3 * n, 4)) @ Pc).reshape(lead + (n * n, 12))
+    G1 = Wf.take(topo.deeper_flat, axis=-2).reshape(lead + (n, n, 12)) * masks[1]
+    # first term <Z[g, a], G1[g, b]>, second <W[g, a], Z[g, b]> (b < g is carried by Z)
     D = Z @ G1.swapaxes(-1, -2) + Wf.reshape(lead + (n, n, 12)) @ Z.swapaxes(-1, -2)
-    D = D * topo.half_prec
-    return -(D + D.swapaxes(-1, -2))
+    return D * (scale * topo.half_prec)
 
 
-def christoffel_first(dM: np.ndarray) -> np.ndarray:
+def metric_derivatives(
+    data: ChainData, topo: Topology, masks: tuple[np.ndarray, np.ndarray], pl: Placements
+) -> np.ndarray:
+    """d a_ab / d q^g of the metric of eq. (10), analytically; dM[..., g, a, b], (..., n, n, n)."""
+    D = _half_derivatives(data, topo, masks, pl, -1.0)
+    return D + D.swapaxes(-1, -2)
+
+
+def christoffel_first(
+    data: ChainData, topo: Topology, masks: tuple[np.ndarray, np.ndarray], pl: Placements
+) -> np.ndarray:
     """Eq. (11): G[..., a, b, c] = Gamma_{ab,c} = 1/2 (d_a a_bc + d_b a_ca - d_c a_ab).
 
-    Args:
-        dM: (..., n, n, n) with dM[g, a, b] = d a_ab / d q^g (:func:`metric_derivatives`).
-    Returns:
-        (..., n, n, n), symmetric in a, b; units of a per rad (or per m).
+    With dM[g, a, b] = d a_ab / d q^g (symmetric in a, b): d_b a_ca = dM[b, a, c] and
+    d_c a_ab = dM[c, a, b]. Returns (..., n, n, n), symmetric in a, b; units of a per rad (or m).
     """
-    # d_b a_ca = dM[b, a, c] (a is symmetric); d_c a_ab = dM[c, a, b]
-    return 0.5 * (dM + dM.swapaxes(-3, -2) - np.moveaxis(dM, -3, -1))
+    D = _half_derivatives(data, topo, masks, pl, -0.5)
+    E = D + D.swapaxes(-1, -2)  # dM / 2
+    return E + E.swapaxes(-3, -2) - np.moveaxis(E, -3, -1)
 
 
 def christoffel_second(a: np.ndarray, G1: np.ndarray) -> np.ndarray:
