@@ -45,15 +45,16 @@ def model_path(name: str) -> str:
     return str(share / "example-robot-data/robots/human_description/robots/human.urdf")
 
 
-def per_call(fn, repeat: int = 9, target_s: float = 0.03) -> float:
+def per_call(fn, repeat: int = 15, target_s: float = 0.02) -> float:
     """CPU time of one call in microseconds: the fastest of ``repeat`` rounds. Process CPU time
     (single-threaded BLAS) does not count the time the process waits for a core on a shared
     machine; both engines are timed the same way."""
-    fn()
     t0 = time.process_time()
-    fn()
-    one = max(time.process_time() - t0, 1e-6)
-    number = max(1, int(target_s / one))
+    calls = 0
+    while time.process_time() - t0 < target_s or calls < 2:  # warm up caches and clocks
+        fn()
+        calls += 1
+    number = max(1, int(calls * target_s / (time.process_time() - t0)))
     times = []
     for _ in range(repeat):
         t0 = time.process_time()
@@ -112,15 +113,15 @@ def bench_model(name: str, n_batch: int, rng: np.random.Generator) -> list[tuple
     rows.append(
         (
             "M batch",
-            per_call(lambda: batched(ch.metric, Qs), repeat=3) / n_batch,
-            per_call(loop_crba, repeat=3) / n_batch,
+            per_call(lambda: batched(ch.metric, Qs), repeat=5) / n_batch,
+            per_call(loop_crba, repeat=5) / n_batch,
         )
     )
     rows.append(
         (
             "tau batch",
-            per_call(lambda: batched(ch.inverse_dynamics, Qs, QDs, QDDs), repeat=3) / n_batch,
-            per_call(loop_rnea, repeat=3) / n_batch,
+            per_call(lambda: batched(ch.inverse_dynamics, Qs, QDs, QDDs), repeat=5) / n_batch,
+            per_call(loop_rnea, repeat=5) / n_batch,
         )
     )
     return [(name, ch.n, *r) for r in rows]
@@ -136,6 +137,7 @@ def main() -> None:
         help="project model names, or 'human' (example-robot-data, 36 DOF)",
     )
     args = parser.parse_args()
+    bench_model(args.models[0], 100, np.random.default_rng(1))  # warm-up run, discarded
     rng = np.random.default_rng(0)
     print(
         f"numpy {np.__version__}, pinocchio {pin.__version__}; "
