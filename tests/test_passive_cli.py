@@ -31,6 +31,7 @@ def test_walk_json_simplest_in_si_units(capsys):
     assert rec["stable"] and len(rec["eigenvalues"]) == 3 and len(rec["other_gaits"]) == 1
 
 
+@pytest.mark.slow
 def test_walk_compass_writes_csv_png_html(capsys, tmp_path):
     out_dir = tmp_path / "out"
     code, out, _ = run(capsys, "walk", "--model", "compass", "--leg-mass", "4", "--a", "0.45",

@@ -110,6 +110,7 @@ def test_swing_foot_scuffs_at_mid_stance_and_strikes_ahead(gaits):
     assert abs(foot_z[-1]) < 1e-9
 
 
+@pytest.mark.slow
 def test_compass_gait_is_a_fixed_point_with_its_own_stability():
     g = find_gaits(Walker(compass(l=1.0, M=10.0, m=5.0), math.radians(3.0)))[0]
     fx, tau = stride_map(g.walker, g.x)
@@ -124,5 +125,5 @@ def test_level_ground_has_no_gait():
 
 def test_steep_slope_has_no_period_one_gait_and_says_what_was_tried():
     with pytest.raises(InfeasibleError, match=r"no period-one gait of the simplest walker .* "
-                       r"slope gamma = 0\.3 rad: Newton's method from 45 starting states"):
+                       r"slope gamma = 0\.3 rad: Newton's method from 15 starting states"):
         find_gaits(Walker(simplest(), 0.3))

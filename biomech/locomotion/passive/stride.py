@@ -225,19 +225,27 @@ class Gait:
         return simulate_step(self.walker, *self.state())
 
 
-def newton(w: Walker, x0: np.ndarray, max_iter: int = 25) -> Gait:
+def newton(w: Walker, x0: np.ndarray, max_iter: int = 25,
+           known: list[np.ndarray] = ()) -> Gait | None:
     """Period-one fixed point x = F(x) by Newton's method from x0, then its eigenvalues.
 
     Each iteration solves (J - I) dx = -(F(x) - x) with a forward-difference Jacobian; a step
-    that leaves the set where a step exists is halved.
+    that leaves the set where a step exists is halved.  Returns None as soon as an iterate comes
+    within 1e-6 of one of the ``known`` fixed points (it is converging to a gait already found).
 
     Raises:
         InfeasibleError: Newton does not converge, or a step from an iterate falls.
     """
     x = np.asarray(x0, dtype=float).copy()
     fx, tau = stride_map(w, x)
+    r0 = np.max(np.abs(fx - x))
     for it in range(1, max_iter + 1):
+        if any(np.max(np.abs(x - y)) < 1e-6 for y in known):
+            return None
         r = fx - x
+        if np.max(np.abs(r)) > 10.0 * r0:
+            raise InfeasibleError(f"Newton from x0 = {np.array2string(np.asarray(x0), precision=6)}"
+                                  " diverged")
         if np.max(np.abs(r)) < NEWTON_TOL:
             J = jacobian(w, x, central=True)
             lam = np.linalg.eigvals(J)
@@ -280,7 +288,9 @@ def seeds(w: Walker) -> list[np.ndarray]:
                 q = np.array([th, -2.0 * th])
                 v = np.array([-thd / math.cos(2.0 * th) / T0, c * thd / T0])
                 qp, vp, _ = w.impact(q, v)
-                out.append(to_section(qp, vp, T0))
+                x = to_section(qp, vp, T0)
+                if all(np.max(np.abs(x - y)) > 1e-6 for y in out):   # simplest: c is moot
+                    out.append(x)
     return out
 
 
@@ -302,10 +312,10 @@ def find_gaits(w: Walker, starts: list[np.ndarray] | None = None) -> list[Gait]:
     gaits: list[Gait] = []
     for x0 in starts:
         try:
-            g = newton(w, x0)
+            g = newton(w, x0, known=[h.x for h in gaits])
         except InfeasibleError:
             continue
-        if all(np.max(np.abs(g.x - h.x)) > 1e-6 for h in gaits):
+        if g is not None and all(np.max(np.abs(g.x - h.x)) > 1e-6 for h in gaits):
             gaits.append(g)
     if not gaits:
         raise InfeasibleError(
