@@ -274,7 +274,8 @@ def seeds(w: Walker) -> list[np.ndarray]:
     The grid is centred on Garcia's small-slope asymptote theta* ~ 0.970956 gamma^(1/3)
     - 0.270837 gamma (times 0.8, 1, 1.25), with stance rates thetad = -r theta (r = 1, 1.05,
     1.1, 1.2, 1.4) and swing rates c thetad (c = 0, 1, 2) before the impact, which
-    :meth:`Walker.impact` maps onto the section.
+    :meth:`Walker.impact` maps onto the section; duplicates (for the simplest walker the
+    post-impact state does not depend on c) are dropped.
     """
     gamma = abs(w.gamma)
     theta_a = 0.970956 * gamma ** (1.0 / 3.0) - 0.270837 * gamma

@@ -131,9 +131,8 @@ def bifurcation_figure(s: Sweep, path) -> None:
     ax1.set_ylabel("stance angle after heel strike theta* (rad)")
     ax2.set_ylabel("max |eigenvalue| of the stride map")
     ax2.set_xlabel("slope gamma (rad)")
-    ax1.set_title(f"passive dynamic walking: {s.params.model} walker "
-                  "(dots: attractor of the stride map)" if s.attractor else
-                  f"passive dynamic walking: {s.params.model} walker")
+    ax1.set_title(f"{s.params.model} walker: period-one gaits"
+                  + (" and the stride map's attractor (dots)" if s.attractor else ""), fontsize=10)
     ax1.legend(fontsize=8)
     ax2.legend(fontsize=8)
     fig.tight_layout()
