@@ -204,7 +204,7 @@ def parse_urdf(source: str, mimic: str = "error") -> ChainData:
             raise UnsupportedFeatureError(
                 f"joint {jname!r} mimics joint "
                 f"{joint.find('mimic').get('joint')!r}; mimic joints are not supported "
-                "(pass mimic='independent' to give it its own coordinate, as Pinocchio does)"
+                "(pass mimic='independent', or --mimic-independent on the command line, to give it its own coordinate as Pinocchio does)"
             )
         p_el, c_el = joint.find("parent"), joint.find("child")
         plink = p_el.get("link") if p_el is not None else None
@@ -283,6 +283,11 @@ def parse_urdf(source: str, mimic: str = "error") -> ChainData:
         )
 
     n = len(joint_names)
+    if n == 0:
+        raise UnsupportedFeatureError(
+            f"URDF {robot.get('name')!r} has no moving joint (revolute, continuous or prismatic); "
+            "the engine needs at least one coordinate"
+        )
     O0a = np.array(O0, dtype=float).reshape(n, 3)
     parent_a = np.array(parent, dtype=int)
     m = np.zeros(n)
