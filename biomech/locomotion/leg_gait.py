@@ -33,8 +33,6 @@ import csv
 import io
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,6 +40,7 @@ import numpy as np
 
 from biomech import leg
 from biomech.errors import InvalidInputError
+from biomech.viz.atomic import atomic_path, write_text_atomic
 
 #: walking speed (m/s), stride time (s), toe-off (fraction of the cycle)
 SPEED, STRIDE, TOE_OFF = 1.3, 1.1, 0.62
@@ -176,20 +175,6 @@ def table(m: LegMotion) -> np.ndarray:
                             *m.tau, *m.q])
 
 
-def _atomic(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
 def write_csv(m: LegMotion, path: Path) -> None:
     """Write the motion table with named SI columns (whole file or nothing)."""
     text = io.StringIO()
@@ -197,7 +182,7 @@ def write_csv(m: LegMotion, path: Path) -> None:
     wr.writerow(COLUMNS)
     for r in table(m):
         wr.writerow([repr(float(x)) for x in r])
-    _atomic(Path(path), text.getvalue().encode())
+    write_text_atomic(path, text.getvalue())
 
 
 def figure(m: LegMotion, path: Path) -> None:
@@ -223,7 +208,8 @@ def figure(m: LegMotion, path: Path) -> None:
         ax.grid(alpha=0.3)
     axes[0].set_title(f"leg2 {m.phase}: eq. (19)-(20) inverse dynamics (synthesised gait)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- biomech passive walker 'compass', generator version 1.
+<!-- biomech passive walker 'compass', generator version 2.
      l = 1.0 m, M = 2.0 kg, m = 1.0 kg, a = 0.5 m, b = 0.5 m, I_leg = 0.0 kg m^2.
      Slope frame: x down the slope, y left, z slope normal; gravity g (sin gamma, 0, -cos gamma)
      is set by the simulator. Sources: Garcia et al. 1998 (simplest), Goswami et al. 1998 (compass). -->
@@ -18,6 +18,11 @@
       <mass value="1.0"/>
       <inertia ixx="0.0" ixy="0" ixz="0" iyy="0.0" iyz="0" izz="0.0"/>
     </inertial>
+    <visual name="stance_leg_visual">
+      <origin xyz="0 0 0.5" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.015" length="1.0"/></geometry>
+      <material name="stance_leg_visual_material"><color rgba="0.25 0.45 0.75 1.0"/></material>
+    </visual>
   </link>
   <joint name="stance_foot_fixed" type="fixed">
     <parent link="stance_leg"/>
@@ -37,6 +42,11 @@
       <mass value="2.0"/>
       <inertia ixx="0.0" ixy="0" ixz="0" iyy="0.0" iyz="0" izz="0.0"/>
     </inertial>
+    <visual name="hip_visual">
+      <origin xyz="0 0 0.0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+      <material name="hip_visual_material"><color rgba="0.8 0.2 0.2 1.0"/></material>
+    </visual>
   </link>
   <joint name="hip" type="revolute">
     <parent link="stance_leg"/>
@@ -51,6 +61,11 @@
       <mass value="1.0"/>
       <inertia ixx="0.0" ixy="0" ixz="0" iyy="0.0" iyz="0" izz="0.0"/>
     </inertial>
+    <visual name="swing_leg_visual">
+      <origin xyz="0 0 -0.5" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.015" length="1.0"/></geometry>
+      <material name="swing_leg_visual_material"><color rgba="0.25 0.45 0.75 1.0"/></material>
+    </visual>
   </link>
   <joint name="swing_foot_fixed" type="fixed">
     <parent link="swing_leg"/>

@@ -6,17 +6,15 @@ All quantities are SI: time in s, angles in rad, rates in rad/s, positions in m 
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from biomech.locomotion.passive.stride import Gait
+from biomech.viz.atomic import atomic_path, write_text_atomic
 
 #: CSV columns of :func:`gait_cycle`, with their units
 COLUMNS = ("time_s", "theta_rad", "phi_rad", "thetad_rad_s", "phid_rad_s", "hip_x_m", "hip_z_m",
@@ -40,32 +38,14 @@ def gait_cycle(g: Gait, n: int = 201) -> np.ndarray:
     return rows
 
 
-def _atomic(path: Path, write) -> None:
-    """Write ``path`` whole or not at all (temp file in the same folder, then rename)."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
 def write_csv(rows: np.ndarray, path: Path) -> None:
-    """Write the gait-cycle table with a header line of named SI columns."""
-    def write(f):
-        text = io.StringIO()
-        wr = csv.writer(text, lineterminator="\n")
-        wr.writerow(COLUMNS)
-        for r in rows:
-            wr.writerow([repr(float(x)) for x in r])
-        f.write(text.getvalue().encode())
-    _atomic(path, write)
+    """Write the gait-cycle table with a header line of named SI columns (whole file or none)."""
+    text = io.StringIO()
+    wr = csv.writer(text, lineterminator="\n")
+    wr.writerow(COLUMNS)
+    for r in rows:
+        wr.writerow([repr(float(x)) for x in r])
+    write_text_atomic(path, text.getvalue())
 
 
 def limit_cycle_figure(g: Gait, rows: np.ndarray, path: Path) -> None:
@@ -97,7 +77,8 @@ def limit_cycle_figure(g: Gait, rows: np.ndarray, path: Path) -> None:
     ax2.set_ylabel("rad (height: dimensionless)")
     ax2.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 
@@ -106,73 +87,37 @@ def _R_y(a: float) -> np.ndarray:
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
-def _pose(R: np.ndarray, p: np.ndarray) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = R
-    T[:3, 3] = p
-    return T
+def display_model(w) -> tuple:
+    """(pinocchio.Model, GeometryModel) of walker ``w`` for drawing: its URDF with a translation
+    root joint (the stance foot on the slope) placed in the world by the slope rotation R_y(gamma),
+    so that q = (x, y, z along the slope frame, q0, q1) and the world has z up."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromXML(w.urdf, pin.JointModelTranslation())
+    model.jointPlacements[1] = pin.SE3(_R_y(w.gamma), np.zeros(3))
+    visual = pin.buildGeomFromUrdfString(model, w.urdf, pin.GeometryType.VISUAL)
+    return model, visual
 
 
 def animation_html(g: Gait, path: Path, steps: int = 6, fps: int = 30) -> None:
-    """Self-contained meshcat HTML page animating ``steps`` steps of gait ``g`` down the slope.
+    """Self-contained meshcat page (``biomech.viz.animation_html``) of ``steps`` steps down the
+    slope, seen from the walker's right, looping; the slope is drawn as a line.
 
-    The meshcat server subprocess is always stopped and its socket closed, also on failure.
-    Needs the ``viz`` extra (meshcat).
+    At each heel strike the stance foot moves one step length down the slope and the legs swap
+    roles (both legs are drawn alike).  Needs the ``viz`` extra (meshcat).
     """
-    import meshcat
-    import meshcat.geometry as mg
-    from meshcat.animation import Animation
+    from biomech.viz import html as viz_html
+    from biomech.viz.overlays import Polyline
 
     w = g.walker
-    l = w.p.l
-    R_world_slope = _R_y(w.gamma)
     n = max(2, int(round(g.period * fps)))
-    _, y = g.step().sample(n)
-    step_length = g.step_length
-    with contextlib.redirect_stdout(io.StringIO()):   # meshcat prints its URL on stdout
-        vis = meshcat.Visualizer()
-    try:
-        length = (steps + 2) * step_length + 2.0 * l
-        vis["slope"].set_object(mg.Box([length, 0.6 * l, 0.01 * l]),
-                                mg.MeshLambertMaterial(color=0x8f8f8f))
-        vis["slope"].set_transform(_pose(R_world_slope, R_world_slope @ np.array(
-            [0.5 * length - l, 0.0, -0.005 * l])))
-        colors = (0x1f77b4, 0xff7f0e)
-        for k in range(2):
-            vis[f"leg{k}"].set_object(mg.Box([0.03 * l, 0.03 * l, l]),
-                                      mg.MeshLambertMaterial(color=colors[k]))
-        vis["hip"].set_object(mg.Sphere(0.06 * l), mg.MeshLambertMaterial(color=0xd62728))
-        # side view: the camera target in the middle of the walk, the camera on the -y side
-        # (meshcat's camera frame "rotated" is y-up: (X, Y, Z) there is (X, -Z, Y) in the world)
-        mid = R_world_slope @ np.array([0.5 * steps * step_length, 0.0, 0.5 * l])
-        vis["/Cameras/default"].set_transform(_pose(np.eye(3), mid))
-        vis["/Cameras/default/rotated/<object>"].set_property(
-            "position", [0.0, 0.2 * l, max(2.5 * l, 1.2 * steps * step_length)])
-        anim = Animation(default_framerate=fps)
-        frame_no = 0
-        for s in range(steps):
-            foot = np.array([s * step_length, 0.0, 0.0])
-            for i in range(n):
-                q = y[i, :2]
-                R_stance, R_swing = _R_y(q[0]), _R_y(q[0] + q[1])
-                hip = foot + R_stance @ np.array([0.0, 0.0, l])
-                legs = {s % 2: (R_stance, foot + 0.5 * (hip - foot)),
-                        (s + 1) % 2: (R_swing, hip - R_swing @ np.array([0.0, 0.0, 0.5 * l]))}
-                poses = {f"leg{k}": _pose(R_world_slope @ R, R_world_slope @ c)
-                         for k, (R, c) in legs.items()}
-                poses["hip"] = _pose(np.eye(3), R_world_slope @ hip)
-                if frame_no == 0:                      # the still picture before playing
-                    for name, T in poses.items():
-                        vis[name].set_transform(T)
-                with anim.at_frame(vis, frame_no) as frame:
-                    for name, T in poses.items():
-                        frame[name].set_transform(T)
-                frame_no += 1
-        vis.set_animation(anim, play=True, repetitions=1000)
-        html = vis.static_html()
-    finally:
-        vis.window.zmq_socket.close(linger=0)
-        proc = vis.window.server_proc
-        proc.kill()
-        proc.wait()
-    _atomic(Path(path), lambda f: f.write(html.encode()))
+    _, y = g.step().sample(n + 1)
+    qs = [np.concatenate([[k * g.step_length, 0.0, 0.0], y[i, :2]])
+          for k in range(steps) for i in range(n)]
+    R = _R_y(w.gamma)
+    ends = np.array([R @ np.array([x, 0.0, 0.0]) for x in (-0.5 * w.p.l,
+                                                            (steps + 0.5) * g.step_length)])
+    slope = Polyline(ends, rgb=(0.6, 0.6, 0.6), radius=0.005 * w.p.l, name="slope")
+    viz_html.animation_html(display_model(w), np.array(qs), g.period / n, path, fps=fps,
+                            overlays=[slope], camera_direction=(0.0, -1.0, 0.15),
+                            repetitions=100)

@@ -19,6 +19,7 @@ import numpy as np
 from biomech.errors import InfeasibleError, InvalidInputError
 from biomech.locomotion.passive.stride import Gait, find_gaits, newton, stride_map
 from biomech.locomotion.passive.walker import Walker, WalkerParams
+from biomech.viz.atomic import atomic_path
 
 
 @dataclass
@@ -136,5 +137,6 @@ def bifurcation_figure(s: Sweep, path) -> None:
     ax1.legend(fontsize=8)
     ax2.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)

@@ -39,7 +39,7 @@ import pinocchio as pin
 from biomech.errors import InvalidInputError
 
 #: the generator version written into each URDF header
-GENERATOR_VERSION = "1"
+GENERATOR_VERSION = "2"
 #: foot-to-hip mass ratio of the Pinocchio model of the simplest walker (Garcia's beta -> 0)
 BETA_SIMPLEST = 1e-8
 #: standard gravity used by the SI interface, m/s^2
@@ -144,6 +144,13 @@ def _inertial(mass: float, z: float, I: float) -> str:
 _LIMIT = '    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="0" velocity="100"/>\n'
 
 
+def _visual(name: str, z: float, geometry: str, rgba: str) -> str:
+    return (f'    <visual name="{name}">\n      <origin xyz="0 0 {z!r}" rpy="0 0 0"/>\n'
+            f"      <geometry>{geometry}</geometry>\n"
+            f'      <material name="{name}_material"><color rgba="{rgba}"/></material>\n'
+            "    </visual>\n")
+
+
 def walker_urdf(p: WalkerParams) -> str:
     """URDF text of walker ``p`` in the slope frame (see the module docstring), SI units.
 
@@ -152,6 +159,8 @@ def walker_urdf(p: WalkerParams) -> str:
     the two legs folded on top of each other along the slope normal.
     """
     l = p.l
+    leg_geom = f'<cylinder radius="{0.015 * l!r}" length="{l!r}"/>'
+    leg_rgba = "0.25 0.45 0.75 1.0"
     foot_mass = p.m if p.model == "simplest" else 0.0
     leg_mass = p.m if p.model == "compass" else 0.0
     return (
@@ -167,7 +176,8 @@ def walker_urdf(p: WalkerParams) -> str:
         '  <joint name="stance_pivot" type="revolute">\n'
         '    <parent link="slope"/>\n    <child link="stance_leg"/>\n'
         '    <origin xyz="0 0 0" rpy="0 0 0"/>\n    <axis xyz="0 1 0"/>\n' + _LIMIT + "  </joint>\n"
-        '  <link name="stance_leg">\n' + _inertial(leg_mass, p.a, p.I_leg) + "  </link>\n"
+        '  <link name="stance_leg">\n' + _inertial(leg_mass, p.a, p.I_leg)
+        + _visual("stance_leg_visual", 0.5 * l, leg_geom, leg_rgba) + "  </link>\n"
         '  <joint name="stance_foot_fixed" type="fixed">\n'
         '    <parent link="stance_leg"/>\n    <child link="stance_foot"/>\n'
         '    <origin xyz="0 0 0" rpy="0 0 0"/>\n  </joint>\n'
@@ -175,12 +185,15 @@ def walker_urdf(p: WalkerParams) -> str:
         '  <joint name="hip_mass_fixed" type="fixed">\n'
         '    <parent link="stance_leg"/>\n    <child link="hip_mass"/>\n'
         f'    <origin xyz="0 0 {l!r}" rpy="0 0 0"/>\n  </joint>\n'
-        '  <link name="hip_mass">\n' + _inertial(p.M, 0.0, 0.0) + "  </link>\n"
+        '  <link name="hip_mass">\n' + _inertial(p.M, 0.0, 0.0)
+        + _visual("hip_visual", 0.0, f'<sphere radius="{0.05 * l!r}"/>', "0.8 0.2 0.2 1.0")
+        + "  </link>\n"
         '  <joint name="hip" type="revolute">\n'
         '    <parent link="stance_leg"/>\n    <child link="swing_leg"/>\n'
         f'    <origin xyz="0 0 {l!r}" rpy="0 0 0"/>\n    <axis xyz="0 1 0"/>\n' + _LIMIT
         + "  </joint>\n"
-        '  <link name="swing_leg">\n' + _inertial(leg_mass, -p.b, p.I_leg) + "  </link>\n"
+        '  <link name="swing_leg">\n' + _inertial(leg_mass, -p.b, p.I_leg)
+        + _visual("swing_leg_visual", -0.5 * l, leg_geom, leg_rgba) + "  </link>\n"
         '  <joint name="swing_foot_fixed" type="fixed">\n'
         '    <parent link="swing_leg"/>\n    <child link="swing_foot"/>\n'
         f'    <origin xyz="0 0 {-l!r}" rpy="0 0 0"/>\n  </joint>\n'
