@@ -63,3 +63,21 @@ def test_walk_bad_input_is_one_line(capsys, argv, match, tmp_path):
     code, out, err = run(capsys, *argv, "--out", str(tmp_path / "o"))
     assert code == 2 and err.startswith(match) and len(err.strip().splitlines()) == 1
     assert "Traceback" not in err and not (tmp_path / "o").exists()
+
+
+def test_walk_from_an_initial_state_converges_to_the_stable_gait(capsys):
+    code, out, _ = run(capsys, "walk", "--initial", "0.2", "-0.62", "-0.0496", "--steps", "30",
+                       "--json")
+    assert code == 0
+    rec = json.loads(out)
+    last = rec["walked_from_initial"][-1]
+    assert last["step"] == 30
+    assert last["theta_rad"] == pytest.approx(rec["fixed_point"]["theta_rad"], abs=1e-6)
+    assert last["thetad_rad_s"] == pytest.approx(rec["fixed_point"]["thetad_rad_s"], abs=1e-6)
+
+
+def test_walk_from_a_falling_state_reports_the_fall(capsys):
+    code, _, err = run(capsys, "walk", "--initial", "0.2", "-0.2", "0")
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert err.startswith("biomech: error: step 1 of 20: the walker falls from theta = 0.2 rad")
+    assert "the hip reaches the slope" in err

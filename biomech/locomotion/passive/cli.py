@@ -11,7 +11,7 @@ import numpy as np
 
 from biomech.errors import InvalidInputError
 from biomech.locomotion.passive import output
-from biomech.locomotion.passive.stride import Gait, find_gaits
+from biomech.locomotion.passive.stride import Gait, find_gaits, walk
 from biomech.locomotion.passive.sweep import bifurcation_figure, sweep
 from biomech.locomotion.passive.walker import Walker, WalkerParams, compass, simplest
 
@@ -37,6 +37,11 @@ def register(subparsers) -> None:
                    help="compass only: foot to leg mass centre, m (default L/2)")
     p.add_argument("--b", type=float, default=None, metavar="M",
                    help="compass only: leg mass centre to hip, m (default L - a)")
+    p.add_argument("--initial", type=float, nargs=3, default=None,
+                   metavar=("THETA", "THETAD", "PHID"),
+                   help="first walk STEPS steps from this post-impact state (rad, rad/s, rad/s; "
+                        "phi = 2 theta) and report them, or the fall")
+    p.add_argument("--steps", type=int, default=20, help="steps walked from --initial (20)")
     p.add_argument("--sweep", type=float, nargs=3, default=None, metavar=("GMIN", "GMAX", "N"),
                    help="also continue the gaits over N slopes GMIN..GMAX rad and write "
                         "bifurcation.png")
@@ -80,7 +85,17 @@ def gait_json(g: Gait) -> dict:
 def run(args: argparse.Namespace) -> int:
     p = params_from_args(args)
     gamma = DEFAULT_SLOPE[p.model] if args.slope is None else args.slope
-    gaits = find_gaits(Walker(p, gamma))
+    w = Walker(p, gamma)
+    walked = []
+    if args.initial is not None:
+        if args.steps < 1:
+            raise InvalidInputError(f"--steps {args.steps} must be >= 1")
+        theta, thetad, phid = args.initial
+        q0, v0 = np.array([-theta, 2.0 * theta]), np.array([-thetad, phid])
+        walked = [{"step": k + 1, "time_s": st.t_strike, "theta_rad": -st.q_plus[0],
+                   "thetad_rad_s": -st.v_plus[0], "phid_rad_s": st.v_plus[1]}
+                  for k, st in enumerate(walk(w, q0, v0, args.steps))]
+    gaits = find_gaits(w)
     g = gaits[0]
     files = []
     if args.out is not None:
@@ -102,9 +117,14 @@ def run(args: argparse.Namespace) -> int:
         rec = {"model": p.model, "slope_rad": gamma, "leg_length_m": p.l, "hip_mass_kg": p.M,
                "leg_mass_kg": p.m, "a_m": p.a, "b_m": p.b, **gait_json(g),
                "other_gaits": [gait_json(h) for h in gaits[1:]],
+               "walked_from_initial": walked,
                "files": [str(f) for f in files]}
         print(json.dumps(rec, indent=2, default=float))
         return 0
+    if walked:
+        last = walked[-1]
+        print(f"walked {len(walked)} steps from the initial state; after the last: theta = "
+              f"{last['theta_rad']:.8g} rad, thetad = {last['thetad_rad_s']:.8g} rad/s")
     print(f"{p.model} walker on slope {gamma:g} rad: {len(gaits)} period-one gait(s)")
     for k, h in enumerate(gaits):
         q, v = h.state()

@@ -327,3 +327,20 @@ def find_gaits(w: Walker, starts: list[np.ndarray] | None = None) -> list[Gait]:
             "fell or did not converge")
     gaits.sort(key=lambda g: (not g.stable, -g.tau))
     return gaits
+
+
+def walk(w: Walker, q: np.ndarray, v: np.ndarray, steps: int) -> list[Step]:
+    """Simulate ``steps`` successive steps from the post-impact state (q, v) (rad, rad/s).
+
+    Raises:
+        InfeasibleError: the walker falls; the message names the step (1-based) and its state.
+    """
+    out: list[Step] = []
+    for k in range(1, steps + 1):
+        try:
+            st = simulate_step(w, q, v)
+        except InfeasibleError as exc:
+            raise InfeasibleError(f"step {k} of {steps}: {exc}") from None
+        out.append(st)
+        q, v = st.q_plus, st.v_plus
+    return out
