@@ -111,15 +111,14 @@ class DPStep:
 
 def inv2(S: np.ndarray) -> np.ndarray:
     """Inverse of a 2x2 matrix (closed form; numpy's inv costs more than the whole formula)."""
-    a, b, c, d = S[0, 0], S[0, 1], S[1, 0], S[1, 1]
+    a, b, c, d = S.ravel().tolist()
     det = a * d - b * c
-    return np.array([[d, -b], [-c, a]]) / det
+    return np.array([[d / det, -b / det], [-c / det, a / det]])
 
 
 def inv3_sym(W: np.ndarray) -> np.ndarray:
     """Inverse of a symmetric 3x3 matrix by its adjugate."""
-    a, b, c = W[0, 0], W[0, 1], W[0, 2]
-    d, e, f = W[1, 1], W[1, 2], W[2, 2]
+    (a, b, c), (_, d, e), (_, _, f) = W.tolist()
     A, B, C = d * f - e * e, c * e - b * f, b * e - c * d
     det = a * A + b * B + c * C
     return np.array([[A, B, C], [B, a * f - c * c, b * c - a * e], [C, b * c - a * e, a * d - b * b]]) / det
@@ -134,11 +133,10 @@ def pinv_rows(A: np.ndarray) -> np.ndarray:
 
 def limit_bounds(q: np.ndarray, qd: np.ndarray, lower: np.ndarray, upper: np.ndarray,
                  alpha: float = ALPHA_LIMIT, delta: float = DELTA_LIMIT) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper barrier bounds on qdd_j for joints with values q, qd and limits."""
-    with np.errstate(invalid="ignore"):
-        lo = alpha**2 * (lower + delta - q) - 2 * alpha * qd
-        hi = alpha**2 * (upper - delta - q) - 2 * alpha * qd
-    return np.where(np.isfinite(lower), lo, -np.inf), np.where(np.isfinite(upper), hi, np.inf)
+    """Lower and upper barrier bounds on qdd_j for joints with values q, qd and limits (an
+    infinite limit gives an infinite bound)."""
+    d = 2 * alpha * qd
+    return alpha**2 * (lower + delta - q) - d, alpha**2 * (upper - delta - q) - d
 
 
 def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=None, hi=None,
@@ -166,7 +164,7 @@ def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=N
 
 def _inside(y, lo, hi, rtol=1e-12) -> bool:
     tol = rtol * (1 + np.abs(y))
-    return bool(np.all(y >= lo - tol) and np.all(y <= hi + tol))
+    return bool((y >= lo - tol).all() and (y <= hi + tol).all())
 
 
 def constraint_rows(Minv: np.ndarray, J: np.ndarray, A: np.ndarray, M_b: np.ndarray, a_b: np.ndarray,

@@ -23,8 +23,9 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 @lru_cache(maxsize=4)
-def _lower(n: int) -> tuple[np.ndarray, np.ndarray]:
-    return np.tril_indices(n, -1)
+def _masks(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Upper-triangle masks (with and without the diagonal) as float matrices."""
+    return np.triu(np.ones((n, n))), np.triu(np.ones((n, n)), 1)
 
 
 @dataclass
@@ -41,31 +42,33 @@ class ArmState:
 
 
 def arm_state(pm: pin.Model, data: pin.Data, fid: int, q: np.ndarray, qd: np.ndarray) -> ArmState:
-    """:class:`ArmState` from Pinocchio: ``computeAllTerms`` (CRBA, nonlinear effects, joint
-    Jacobians, and the joint accelerations at qdd = 0, from which the frame's classical
-    acceleration is A), the frame Jacobian and placement."""
-    pin.computeAllTerms(pm, data, q, qd)
-    M = data.M.copy()
-    il = _lower(pm.nv)
-    M[il] = M.T[il]  # CRBA fills the upper triangle
+    """:class:`ArmState` from Pinocchio: forward kinematics at qdd = 0 (frame placement and
+    classical acceleration A), CRBA (upper triangle, mirrored), nonlinear effects, frame
+    Jacobian."""
+    pin.forwardKinematics(pm, data, q, qd, np.zeros(pm.nv))
     r = pin.updateFramePlacement(pm, data, fid).translation[:2].copy()
-    J = pin.getFrameJacobian(pm, data, fid, _LWA)[:2]
     A = pin.getFrameClassicalAcceleration(pm, data, fid, _LWA).linear[:2].copy()
-    return ArmState(M, data.nle.copy(), J, A, r, J @ qd)
+    U = pin.crba(pm, data, q)
+    up, strict = _masks(pm.nv)
+    M = U * up + (U * strict).T
+    Q_0 = pin.nonLinearEffects(pm, data, q, qd).copy()
+    J = pin.computeFrameJacobian(pm, data, q, fid, _LWA)[:2]
+    return ArmState(M, Q_0, J, A, r, J @ qd)
 
 
 def rk4_step(pm: pin.Model, data: pin.Data, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
              h: float) -> tuple[np.ndarray, np.ndarray]:
     """One RK4 step of qdd = ABA(q, qd, Q) with Q held constant (q is a vector space: revolute
     and prismatic joints only)."""
+    hh, h6 = 0.5 * h, h / 6
     a1 = pin.aba(pm, data, q, qd, Q)
-    v2 = qd + 0.5 * h * a1
-    a2 = pin.aba(pm, data, q + 0.5 * h * qd, v2, Q)
-    v3 = qd + 0.5 * h * a2
-    a3 = pin.aba(pm, data, q + 0.5 * h * v2, v3, Q)
+    v2 = qd + hh * a1
+    a2 = pin.aba(pm, data, q + hh * qd, v2, Q)
+    v3 = qd + hh * a2
+    a3 = pin.aba(pm, data, q + hh * v2, v3, Q)
     v4 = qd + h * a3
     a4 = pin.aba(pm, data, q + h * v3, v4, Q)
-    return q + h / 6 * (qd + 2 * v2 + 2 * v3 + v4), qd + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+    return q + h6 * (qd + 2 * (v2 + v3) + v4), qd + h6 * (a1 + 2 * (a2 + a3) + a4)
 
 
 def pen_positions(model, q: np.ndarray, frame: str = "pen") -> np.ndarray:
