@@ -146,23 +146,28 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
     pen = np.empty((N, 2))
     q[0], qd[0] = plan.q0, 0.0
     limit_steps = 0
-    # feed-forward held over [t_k, t_k + h): the mean prescribed acceleration on the step
+    # feed-forward held over [t_k, t_k + h): the mean prescribed acceleration on the step;
+    # the known parts of rdd_cmd = rdd_ff + K_d (rd_ref - rd) + K_p (r_ref - r) and of a_b,
+    # qdd_r0 are summed once, outside the loop
     rdd_ff = np.vstack([np.diff(plan.rd_ref, axis=0) / h, plan.rdd_ref[-1:]])
     qdd_ff = np.vstack([np.diff(plan.qd_bs, axis=0) / h, plan.qdd_bs[-1:]])
+    c_pen = rdd_ff + kd * plan.rd_ref + kp * plan.r_ref
+    c_b = qdd_ff + kdb * plan.qd_bs + kpb * plan.q_bs
+    c_self = kps * plan.q0[N_B:]
+    self_motion = method == "dp" and bool(kps or kds)
+    Q_b = plan.Q_b
     for k in range(N):
         qk, vk = q[k], qd[k]
         st = arm_state(pm, data, fid, qk, vk)
         pen[k] = st.r
-        rdd_cmd = rdd_ff[k] + kd * (plan.rd_ref[k] - st.rd) + kp * (plan.r_ref[k] - st.r)
+        rdd_cmd = c_pen[k] - kd * st.rd - kp * st.r
         lo = hi = None
         if limits:
             lo, hi = dp.limit_bounds(qk[N_B:], vk[N_B:], lower, upper)
         if method != "pinv":
-            a_b = qdd_ff[k] + kpb * (plan.q_bs[k] - qk[:N_B]) + kdb * (plan.qd_bs[k] - vk[:N_B])
-            qdd_r0 = None
-            if method == "dp" and (kps or kds):
-                qdd_r0 = -kds * vk[N_B:] - kps * (qk[N_B:] - plan.q0[N_B:])
-            s = dp.dp_step(st.M, st.Q_0, st.J, st.A, plan.Q_b[k], a_b, rdd_cmd, lo, hi,
+            a_b = c_b[k] - kdb * vk[:N_B] - kpb * qk[:N_B]
+            qdd_r0 = c_self - kds * vk[N_B:] - kps * qk[N_B:] if self_motion else None
+            s = dp.dp_step(st.M, st.Q_0, st.J, st.A, Q_b[k], a_b, rdd_cmd, lo, hi,
                            method == "dp", qdd_r0, N_B)
             Q[k], Q_r[k], qdd_r_opt[k] = s.Q, s.Q_r, s.qdd_r_opt
             limit_steps += bool(s.active)
