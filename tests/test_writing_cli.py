@@ -66,3 +66,14 @@ def test_existing_folder_is_replaced_whole_and_a_file_is_refused(tmp_path, capsy
     assert main(["write", "i", "--duration", "0.3", "--out", str(f), "--no-animation"]) == 2
     assert "exists and is not a folder" in capsys.readouterr().err
     assert f.read_text() == "keep"
+
+
+@pytest.mark.slow
+def test_long_text_shows_a_progress_bar(tmp_path, capsys):
+    from biomech.writing.cli import PROGRESS_STEPS
+
+    text = "abcdefgh"          # 8 s of writing + rests at 5 ms: 1681 steps, twice (dp and pinv)
+    assert 2 * (len(text) + 0.4) / 0.005 > PROGRESS_STEPS
+    assert main(["write", text, "--dt", "0.005", "--out", str(tmp_path / "o"), "--no-animation"]) == 0
+    err = capsys.readouterr().err
+    assert "writing 'abcdefgh'" in err and "3362/3362" in err
