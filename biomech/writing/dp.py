@@ -163,8 +163,12 @@ def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=N
 
 
 def _inside(y, lo, hi, rtol=1e-12) -> bool:
-    tol = rtol * (1 + np.abs(y))
-    return bool((y >= lo - tol).all() and (y <= hi + tol).all())
+    """lo <= y <= hi row-wise, to rtol (1 + |y|); on Python floats (a few entries)."""
+    for a, low, high in zip(y.tolist(), lo.tolist(), hi.tolist()):
+        tol = rtol * (1 + abs(a))
+        if a < low - tol or a > high + tol:
+            return False
+    return True
 
 
 def constraint_rows(Minv: np.ndarray, J: np.ndarray, A: np.ndarray, M_b: np.ndarray, a_b: np.ndarray,
