@@ -1,9 +1,15 @@
 """Real-time factor of the writer: seconds of writing per second of computation, for the letter
 "m" and for a sentence, DP and the pseudo-inverse baseline measured side by side in one run
-(best of ``REPEAT``; planning = letters + smoothing + basic IK + eq. 26-28, run = the closed loop).
-Goal: >= 100x. Usage: python bench/bench_writing.py"""
+(best of ``REPEAT``; the computation is planning - letters, smoothing, basic IK, eq. 26-28 - plus
+the closed loop), at the default step and at a coarser one, with the pen error each reaches.
+Goal: >= 100x. The cost of one step is also given in units of one Pinocchio ABA call and of one
+numpy vector operation timed in the same run, so that numbers from a loaded machine can be
+compared. Usage: python bench/bench_writing.py"""
 
 import time
+
+import numpy as np
+import pinocchio as pin
 
 import biomech
 from biomech.writing import writer
@@ -11,6 +17,7 @@ from biomech.writing.simulate import DT
 
 REPEAT = 3
 TEXTS = ("m", "the quick brown fox")
+STEPS = (DT, 0.005)
 
 
 def best(f):
@@ -22,17 +29,32 @@ def best(f):
     return min(times), out
 
 
+def per_call(f, n=20000) -> float:
+    t0 = time.perf_counter()
+    for _ in range(n):
+        f()
+    return (time.perf_counter() - t0) / n
+
+
 def main() -> None:
     model = biomech.load("writer5")
-    print(f"step h = {DT * 1e3:.1f} ms; real-time factor = writing time / computation time")
-    print(f"{'text':>22} {'T [s]':>7} {'steps':>6} {'plan [ms]':>10} {'dp [ms]':>9} {'pinv [ms]':>10} {'RTF dp':>8} {'RTF pinv':>9}")
+    q, v = writer.Q0.copy(), np.full(5, 0.1)
+    t_aba = min(per_call(lambda: pin.aba(model.pin, model.data, q, v, v)) for _ in range(REPEAT))
+    t_vec = min(per_call(lambda: q + 0.5 * v) for _ in range(REPEAT))
+    print(f"reference: pinocchio.aba {t_aba * 1e6:.2f} us, numpy 5-vector a + c b {t_vec * 1e6:.2f} us")
+    print("real-time factor RTF = writing time / computation time (plan + closed loop)")
+    print(f"{'text':>22} {'h [ms]':>6} {'T [s]':>6} {'steps':>6} {'plan [ms]':>9} {'dp [ms]':>8} {'pinv [ms]':>9}"
+          f" {'RTF dp':>7} {'RTF pinv':>8} {'pen err dp [mm]':>15} {'dp step / aba':>13} {'/ vec op':>8}")
     for text in TEXTS:
-        t_plan, plan = best(lambda: writer.make_plan(model, text))
-        t_dp, _ = best(lambda: writer.run(plan, "dp"))
-        t_pinv, _ = best(lambda: writer.run(plan, "pinv"))
-        T = plan.t[-1]
-        print(f"{text!r:>22} {T:7.2f} {len(plan.t):6d} {t_plan * 1e3:10.1f} {t_dp * 1e3:9.1f} {t_pinv * 1e3:10.1f}"
-              f" {T / (t_plan + t_dp):7.1f}x {T / (t_plan + t_pinv):8.1f}x")
+        for h in STEPS:
+            t_plan, plan = best(lambda: writer.make_plan(model, text, dt=h))
+            t_dp, w = best(lambda: writer.run(plan, "dp"))
+            t_pinv, _ = best(lambda: writer.run(plan, "pinv"))
+            T = plan.t[-1]
+            print(f"{text!r:>22} {h * 1e3:6.1f} {T:6.2f} {len(plan.t):6d} {t_plan * 1e3:9.1f} {t_dp * 1e3:8.1f}"
+                  f" {t_pinv * 1e3:9.1f} {T / (t_plan + t_dp):6.1f}x {T / (t_plan + t_pinv):7.1f}x"
+                  f" {w.pen_error.max() * 1e3:15.4f} {t_dp / len(plan.t) / t_aba:13.1f}"
+                  f" {t_dp / len(plan.t) / t_vec:8.1f}")
 
 
 if __name__ == "__main__":
