@@ -57,18 +57,20 @@ def arm_state(pm: pin.Model, data: pin.Data, fid: int, q: np.ndarray, qd: np.nda
 
 
 def rk4_step(pm: pin.Model, data: pin.Data, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
-             h: float) -> tuple[np.ndarray, np.ndarray]:
-    """One RK4 step of qdd = ABA(q, qd, Q) with Q held constant (q is a vector space: revolute
-    and prismatic joints only)."""
-    hh, h6 = 0.5 * h, h / 6
+             h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One classical RK4 step of qdd = ABA(q, qd, Q) with Q held constant (q is a vector space:
+    revolute and prismatic joints only), written in its Nystrom form for a second-order system,
+    q+ = q + h qd + h^2/6 (a1 + a2 + a3), qd+ = qd + h/6 (a1 + 2 a2 + 2 a3 + a4). Returns q+, qd+
+    and a1 = ABA(q, qd, Q), the acceleration at the start of the step."""
+    hh = 0.5 * h
+    hq = q + h * qd
     a1 = pin.aba(pm, data, q, qd, Q)
-    v2 = qd + hh * a1
-    a2 = pin.aba(pm, data, q + hh * qd, v2, Q)
+    a2 = pin.aba(pm, data, q + hh * qd, qd + hh * a1, Q)
     v3 = qd + hh * a2
-    a3 = pin.aba(pm, data, q + hh * v2, v3, Q)
-    v4 = qd + h * a3
-    a4 = pin.aba(pm, data, q + h * v3, v4, Q)
-    return q + h6 * (qd + 2 * (v2 + v3) + v4), qd + h6 * (a1 + 2 * (a2 + a3) + a4)
+    a3 = pin.aba(pm, data, q + hh * qd + (hh * hh) * a1, v3, Q)
+    a4 = pin.aba(pm, data, hq + (h * hh) * a2, qd + h * a3, Q)
+    s = a1 + a2 + a3
+    return hq + (h * h / 6) * s, qd + (h / 6) * (s + a2 + a3 + a4), a1
 
 
 def pen_positions(model, q: np.ndarray, frame: str = "pen") -> np.ndarray:

@@ -142,6 +142,7 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
     qd = np.empty((N, n))
     Q = np.empty((N, n))
     Q_r = np.empty((N, n))
+    qdd = np.empty((N, n))     # ABA(q_k, qd_k, Q_k): the first RK4 stage
     qdd_r_opt = np.full((N, n - N_B), np.nan)
     pen = np.empty((N, 2))
     q[0], qd[0] = plan.q0, 0.0
@@ -176,12 +177,12 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
             Q_r[k] = Q[k] - plan.Q_b[k]
             limit_steps += bool(active)
         if k + 1 < N:
-            q[k + 1], qd[k + 1] = rk4_step(pm, data, qk, vk, Q[k], h)
+            q[k + 1], qd[k + 1], qdd[k] = rk4_step(pm, data, qk, vk, Q[k], h)
         if progress is not None and (k + 1) % 100 == 0:
             progress(100)
     if progress is not None and N % 100:
         progress(N % 100)
-    qdd = np.array([pin.aba(pm, data, a, b, c) for a, b, c in zip(q, qd, Q)])
+    qdd[-1] = pin.aba(pm, data, q[-1], qd[-1], Q[-1])
     return Writing(plan, method, q, qd, qdd, Q, Q_r, qdd_r_opt, pen, limit_steps)
 
 
