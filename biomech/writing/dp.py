@@ -37,7 +37,8 @@ integration error). Eq. (36), qdd_r,opt = M_r^# (Qbar_0 + Q_r,opt) with M_r^# = 
 for three unknowns; the arm's true acceleration is qdd = E_b a_b + M^-1 (Qbar_0 + Q_r,opt), and its
 redundant part equals eq. (36) exactly when the residual of (30) is zero. Eq. (34) does not make it
 zero: u may leave the range of M_r, and then qdd_b = a_b + [M^-1 u]_b, i.e. the shoulder and elbow
-take a share of the fast local motion, about as large as with a plain pseudo-inverse.
+take a share of the fast local motion (measured on the "m": more elbow acceleration than the
+pseudo-inverse baseline's).
 
 The default (``consistent=True``, method "dp") therefore minimises the same criterion under eq. (32)
 *and* the two basic rows of eq. (30), E_b^T M^-1 (Qbar_0 + Q_r) = 0, i.e. qdd_b = a_b: u = M_r qdd_r
@@ -53,9 +54,11 @@ Self-motion (our addition, method "dp"). Eq. (29) fixes qdd_r only up to the one
 space of J_r, and nothing in it keeps q_r from drifting along that self-motion over a long text.
 The criterion is therefore taken about qdd_r0 = -K_d,self qd_r - K_p,self (q_r - q_r(0)):
 1/2 (qdd_r - qdd_r0)^T W (qdd_r - qdd_r0), which changes only the null-space part of qdd_r
-(K = 0 is eq. 29). We
-integrate the true forward dynamics (see :mod:`biomech.writing.simulate`) and record eq. (36) next
-to it.
+(K = 0 is eq. 29).
+
+Integration. We integrate the true forward dynamics (:mod:`biomech.writing.simulate`) under the
+computed Q and record eq. (36) next to it; with Q held over a step, r''_ref in r''_cmd is the mean
+prescribed acceleration over that step, (r'_ref(t_k + h) - r'_ref(t_k)) / h.
 
 Joint limits (our addition, section 5's letters d, t, l, j, g). Each redundant joint j with finite
 limits [lo_j, hi_j] gets the second-order barrier
