@@ -52,4 +52,5 @@ class InfeasibleError(BiomechError):
 
 
 class MissingExtraError(BiomechError, ImportError):
-    """An optional dependency that is not installed; the message names the extra to install."""
+    """An optional dependency (a Python extra or a program such as chromium) that is not
+    installed; the message says how to install it."""

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 import biomech
+from biomech.errors import InvalidInputError, MissingExtraError
 from biomech.viz import animation_html, pose_html
+from biomech.viz.screenshot import screenshot as screenshot_png
 from biomech.viz.overlays import TRACE_RGB
 from biomech.viz.scene import BACKGROUND_RGB, Scene
 from tests.vizpage import DT, HEIGHT, WIDTH, commands, project, screenshot, writer_motion
@@ -94,3 +96,17 @@ def test_writing_animation_ends_showing_the_pen_trace(tmp_path):
     # (the others are hidden behind the arm)
     near = [np.min(np.hypot(cols - c, rows - r)) < 4 for c, r in px]
     assert np.mean(near) > 0.5
+
+
+def test_screenshot_refuses_a_missing_page(tmp_path):
+    with pytest.raises(InvalidInputError, match="page .*nowhere.html does not exist"):
+        screenshot_png(tmp_path / "nowhere.html", tmp_path / "x.png")
+    assert not any(tmp_path.iterdir())
+
+
+def test_missing_chromium_says_how_to_install_it(tmp_path, monkeypatch):
+    page = pose_html(biomech.load("leg2"), np.zeros(2), tmp_path / "l.html")
+    monkeypatch.setenv("PATH", str(tmp_path))  # a PATH without any browser on it
+    with pytest.raises(MissingExtraError, match="apt-get install -y chromium"):
+        screenshot_png(page, tmp_path / "l.png")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["l.html"]

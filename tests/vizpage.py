@@ -5,9 +5,6 @@ from __future__ import annotations
 
 import base64
 import re
-import shutil
-import subprocess
-import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -16,15 +13,11 @@ import pinocchio as pin
 import umsgpack
 
 from biomech.viz import scene as sc
+from biomech.viz.screenshot import screenshot as viz_screenshot
 
 _COMMAND = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"\)')
 
-#: the flags of FIELD-NOTES.md (SwiftShader, no background networking)
-CHROMIUM_FLAGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--virtual-time-budget=5000",
-]
+#: screenshot size (pixels)
 WIDTH, HEIGHT = 800, 600
 #: step (s) and number of samples of the writer5 test motion
 DT = 1.0 / 60.0
@@ -72,18 +65,11 @@ def project(points: np.ndarray, cmds: list[dict], width: int = WIDTH,
 
 
 def screenshot(page: Path, out: Path) -> np.ndarray:
-    """Open ``page`` in headless Chromium and return the screenshot as an (H, W, 3) uint8 array."""
+    """Open ``page`` in headless Chromium and return the screenshot as an (H, W, 3) uint8 array
+    (raises MissingExtraError, so the test fails, when chromium is not installed)."""
     from PIL import Image
 
-    exe = shutil.which("chromium")
-    assert exe is not None, "chromium is not installed: apt-get install -y chromium (.ci/run does)"
-    with tempfile.TemporaryDirectory() as profile:
-        subprocess.run(
-            [exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
-             f"--window-size={WIDTH},{HEIGHT}", f"--screenshot={out}", page.resolve().as_uri()],
-            check=True, capture_output=True, timeout=120,
-        )
-    with Image.open(out) as img:
+    with Image.open(viz_screenshot(page, out, size=(WIDTH, HEIGHT))) as img:
         return np.asarray(img.convert("RGB"))
 
 
