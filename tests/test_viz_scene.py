@@ -3,6 +3,7 @@ and placed where the covariant engine (own URDF parser, eq. 3-4) puts its link, 
 
 import re
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,8 +13,8 @@ from biomech.covariant import Chain
 from biomech.errors import InvalidInputError, MissingExtraError
 from biomech.viz import pose_html
 from biomech.viz.scene import Scene, configuration
-from tests.tolerances import DYNAMICS_REL, assert_close
-from tests.vizpage import by_path, commands, matrix, urdf_visuals
+from tests.tolerances import DYNAMICS_REL, FLOAT32_M, assert_close
+from tests.vizpage import by_path, commands, float_array, matrix, urdf_visuals
 
 
 def test_geometry_placements_match_the_covariant_engine(model, rng, tmp_path):
@@ -96,3 +97,57 @@ def test_missing_meshcat_names_the_extra(monkeypatch, tmp_path):
     with pytest.raises(MissingExtraError, match=r'pip install "biomech\[viz\]"'):
         pose_html(biomech.load("leg2"), np.zeros(2), tmp_path / "p.html")
     assert not any(tmp_path.iterdir())
+
+
+def erd_share():
+    import importlib.metadata
+
+    return importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share")
+
+
+def test_mesh_visuals_of_another_robot_are_embedded(tmp_path, rng):
+    """A URDF with package:// meshes (example-robot-data's UR5): every mesh file is inlined."""
+    import pinocchio as pin
+
+    share = erd_share()
+    urdf = share / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+    model = pin.buildModelFromUrdf(str(urdf))
+    visual = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.VISUAL,
+                                   package_dirs=[str(share)])
+    q = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit)
+    cmds = commands(pose_html((model, visual), q, tmp_path / "ur5.html").read_text())
+    objects, T = by_path(cmds, "set_object"), by_path(cmds, "set_transform")
+    data, gdata = model.createData(), visual.createData()
+    pin.forwardKinematics(model, data, q)
+    pin.updateGeometryPlacements(model, data, visual, gdata)
+    for k, g in enumerate(visual.geometryObjects):
+        node = f"/meshcat/biomech/visuals/{g.name}"
+        mesh = objects[node]["object"]["geometries"][0]
+        assert mesh["type"] == "_meshfile" and mesh["format"] == g.meshPath.rsplit(".", 1)[-1].lower()
+        assert mesh["data"] == Path(g.meshPath).read_text()  # the file itself, inlined
+        expected = gdata.oMg[k].homogeneous.copy()
+        expected[:3, :3] *= np.asarray(g.meshScale)[None, :]
+        assert_close(matrix(T[node]), expected, DYNAMICS_REL, node)
+
+
+def test_capsules_and_ellipsoids_of_a_geometry_model_are_drawn(tmp_path):
+    import coal
+    import pinocchio as pin
+
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "hinge")
+    visual = pin.GeometryModel()
+    for name, shape in (("capsule", coal.Capsule(0.05, 0.4)),
+                        ("ellipsoid", coal.Ellipsoid(0.1, 0.2, 0.3))):
+        visual.addGeometryObject(pin.GeometryObject(name, 1, pin.SE3.Identity(), shape))
+    objects = by_path(commands(pose_html((model, visual), [0.3], tmp_path / "c.html").read_text()),
+                      "set_object")
+    cap = objects["/meshcat/biomech/visuals/capsule"]["object"]["geometries"][0]
+    v = float_array(cap["data"]["attributes"]["position"]).astype(float)
+    # every vertex is at the radius from the capsule's axis segment z in [-0.2, 0.2]
+    nearest = np.c_[np.zeros((len(v), 2)), np.clip(v[:, 2], -0.2, 0.2)]
+    assert np.max(np.abs(np.linalg.norm(v - nearest, axis=1) - 0.05)) <= FLOAT32_M
+    ell = objects["/meshcat/biomech/visuals/ellipsoid"]["object"]
+    assert ell["geometries"][0]["radius"] == 1.0  # a unit sphere scaled to the radii
+    M = np.array(ell["object"]["matrix"]).reshape(4, 4).T
+    assert_close(np.diag(M)[:3], [0.1, 0.2, 0.3], DYNAMICS_REL, "ellipsoid radii")
