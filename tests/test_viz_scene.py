@@ -83,6 +83,9 @@ def test_floating_base_coordinates_are_named_with_their_count():
     m = biomech.load("leg2", floating=True)
     with pytest.raises(InvalidInputError, match=r"nq = 9 .*root_joint \(7 coordinates\)"):
         configuration(m.pin, np.zeros(2))
+    with pytest.raises(InvalidInputError, match="quaternion coordinates of q .* must have unit norm"):
+        configuration(m.pin, np.zeros(9))
+    assert configuration(m.pin, m.neutral()).shape == (9,)
 
 
 def test_not_a_model_is_refused():

@@ -28,6 +28,8 @@ ROOT = "biomech"
 BACKGROUND_RGB = (0.16, 0.18, 0.22)
 #: direction from the target to the camera in the world frame (anterior, right, above)
 CAMERA_DIRECTION = (1.0, -0.55, 0.35)
+#: |1 - |quaternion|| accepted in a configuration (Pinocchio's isNormalized)
+UNIT_QUATERNION_TOL = 1e-6
 #: vertical field of view of meshcat's default perspective camera, degrees
 CAMERA_FOV_DEG = 75.0
 
@@ -83,6 +85,10 @@ def configuration(pin_model: pin.Model, q: Any) -> np.ndarray:
         )
     if not np.all(np.isfinite(arr)):
         raise InvalidInputError(f"q has non-finite entries: {arr}")
+    if not pin.isNormalized(pin_model, arr, UNIT_QUATERNION_TOL):
+        raise InvalidInputError(
+            "the quaternion coordinates of q (x y z w after a base position) must have unit "
+            f"norm; joints (in order): {describe_joints(pin_model)}")
     return arr
 
 
@@ -94,8 +100,8 @@ def trajectory(pin_model: pin.Model, qs: Any) -> np.ndarray:
             f"qs must have shape (N, nq) with N >= 1 and nq = {pin_model.nq}, got {arr.shape}; "
             f"joints (in order): {describe_joints(pin_model)}"
         )
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError("qs has non-finite entries")
+    for q in arr:
+        configuration(pin_model, q)
     return arr
 
 
