@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biomech.covariant.rodrigues import rodrigues_from_skew
+from biomech.covariant.rodrigues import cross
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
@@ -21,44 +21,40 @@ class Placements:
     """Placements of all bodies at one configuration (root frame).
 
     Attributes:
-        R: (..., n, 3, 3) orientation of body i's local frame, prod_{j<=i} [A_{j-1,j}] (eq. 3).
-        O: (..., n, 3) joint point O_i (origin of body i's local frame), m.
+        X: (..., n, 4, 4) homogeneous matrix of body i's local frame, [[R_i, O_i], [0, 1]].
+        R: (..., n, 3, 3) orientation prod_{j<=i} [A_{j-1,j}] of eq. (3)-(4) (view of X).
+        O: (..., n, 3) joint point O_i, origin of body i's local frame, m (view of X).
         e: (..., n, 3) joint axes e_i in the root frame.
         c: (..., n, 3) mass centres C_i, m (eq. 3 with the point of interest at C_i).
     """
 
+    X: np.ndarray
     R: np.ndarray
     O: np.ndarray
     e: np.ndarray
     c: np.ndarray
 
 
-def placements(data: ChainData, topo: Topology, K: np.ndarray, K2: np.ndarray, q: np.ndarray):
+def placements(topo: Topology, q: np.ndarray) -> Placements:
     """Eq. (3): r = sum_i (prod_{j<=i} [A_{j-1,j}]) (rho_ii + xi_i q^i e_i), for every body.
 
-    The products of Rodrigues matrices (eq. 4) along each root-to-body path are formed by
-    log-depth pointer jumping over homogeneous 4x4 matrices, so that a tree costs
-    ceil(log2(depth)) batched matrix products instead of a loop over bodies.
+    Each body's matrix relative to its parent, [[A(q^i), rho_ii + xi_i q^i e_i], [0, 1]] with A the
+    Rodrigues matrix of eq. (4), is one product of (1, sin q, 1 - cos q, q) with constant arrays;
+    the products along each root-to-body path are formed by log-depth pointer jumping, so that a
+    tree costs ceil(log2(depth)) batched matrix products instead of a loop over bodies.
 
     Args:
-        K, K2: (n, 3, 3) [e^d] and [e^d]^2 of eq. (5) (zero for prismatic joints).
         q: (..., n) joint coordinates, rad or m.
-    Returns:
-        :class:`Placements`.
     """
-    n = data.n
-    X = np.zeros(q.shape[:-1] + (n + 1, 4, 4))
-    X[..., 3, 3] = 1.0
-    X[..., n, :3, :3] = np.eye(3)
-    X[..., :n, :3, :3] = rodrigues_from_skew(K, K2, q)
-    X[..., :n, :3, 3] = data.rho_ii + (data.xi * q)[..., None] * data.e
+    n = q.shape[-1]
+    qp = np.concatenate([q, np.zeros(q.shape[:-1] + (1,))], axis=-1)
+    coef = np.stack([np.ones_like(qp), np.sin(qp), 1.0 - np.cos(qp), qp], axis=-1)
+    X = (coef[..., None, :] @ topo.basis).reshape(qp.shape + (4, 4))
     for P in topo.jumps:
         X = X[..., P, :, :] @ X
-    R = X[..., :n, :3, :3]
-    O = X[..., :n, :3, 3]
-    e = np.einsum("...ikl,il->...ik", R, data.e)
-    c = O + np.einsum("...ikl,il->...ik", R, data.rho)
-    return Placements(R, O, e, c)
+    X = X[..., :n, :, :]
+    ec = X @ topo.body_vectors
+    return Placements(X, X[..., :3, :3], X[..., :3, 3], ec[..., :3, 0], ec[..., :3, 1])
 
 
 def angular_velocities(data: ChainData, topo: Topology, pl: Placements, qd: np.ndarray):
@@ -77,7 +73,7 @@ def point_T(data: ChainData, topo: Topology, pl: Placements, body: int, P: np.nd
     """
     mask = topo.S[body] if body >= 0 else np.zeros(data.n)
     xib = (1.0 - data.xi) * mask
-    T = xib[:, None] * np.cross(pl.e, P[..., None, :] - pl.O) + (data.xi * mask)[:, None] * pl.e
+    T = xib[:, None] * cross(pl.e, P[..., None, :] - pl.O) + (data.xi * mask)[:, None] * pl.e
     W = xib[:, None] * pl.e
     return np.swapaxes(T, -1, -2), np.swapaxes(W, -1, -2)
 
@@ -89,7 +85,7 @@ def mass_centre_T(data: ChainData, topo: Topology, pl: Placements):
     """
     xib = 1.0 - data.xi
     Rbi = pl.c[..., :, None, :] - pl.O[..., None, :, :]
-    T = xib[:, None] * np.cross(pl.e[..., None, :, :], Rbi) + data.xi[:, None] * pl.e[..., None, :, :]
+    T = xib[:, None] * cross(pl.e[..., None, :, :], Rbi) + data.xi[:, None] * pl.e[..., None, :, :]
     return topo.S[:, :, None] * T
 
 
@@ -115,14 +111,14 @@ def adjoint_vector(
         return z, z.copy()
     xib = 1.0 - data.xi
     omega = angular_velocities(data, topo, pl, qd)
-    u = np.cross(omega, pl.e)
+    u = cross(omega, pl.e)
     # velocities of the joint points O_b: v_Ob = sum_{a<=b} T_a(O_b) qd^a
     w = (xib * qd)[..., None] * pl.e
-    v_O = np.cross(omega, pl.O) - topo.S @ np.cross(w, pl.O) + topo.S @ ((data.xi * qd)[..., None] * pl.e)
+    v_O = cross(omega, pl.O) - topo.S @ cross(w, pl.O) + topo.S @ ((data.xi * qd)[..., None] * pl.e)
     T, _ = point_T(data, topo, pl, body, P)
     v_P = np.einsum("...kb,...b->...k", T, qd)
     wq = topo.S[body] * qd
-    rev = np.cross(u, P[..., None, :] - pl.O) + np.cross(pl.e, v_P[..., None, :] - v_O)
+    rev = cross(u, P[..., None, :] - pl.O) + cross(pl.e, v_P[..., None, :] - v_O)
     A_lin = np.einsum("...b,...bk->...k", wq * xib, rev) + np.einsum("...b,...bk->...k", wq * data.xi, u)
     A_ang = np.einsum("...b,...bk->...k", wq * xib, u)
     return A_lin, A_ang
