@@ -152,6 +152,31 @@ def test_animation_keys_replay_the_motion_in_real_time(tmp_path):
         assert np.all(d <= TRACE_RADIUS + FLOAT32_M)
 
 
+def test_trace_gaps_lift_the_pen(tmp_path):
+    m = biomech.load("writer5")
+    qs, pen = writer_motion(m)
+    lifted = np.zeros(N, bool)
+    lifted[20:41] = True
+    trace = np.where(lifted[:, None], np.nan, pen)
+    cmds = commands(animation_html(m, qs, DT, tmp_path / "g.html", trace=trace).read_text())
+    idx = sample_indices(N, DT, None)
+    objects = by_path(cmds, "set_object")
+    for j in range(1, len(idx)):
+        node = f"/meshcat/overlays/trace/{j:05d}"
+        covered = ~lifted[idx[j - 1]: idx[j] + 1]
+        assert (node in objects) == bool(covered.any())
+        if node in objects:
+            geometry = objects[node]["object"]["geometries"][0]
+            pos = float_array(geometry["data"]["attributes"]["position"])
+            seg = pen[idx[j - 1]: idx[j] + 1][covered]
+            d = np.min(np.linalg.norm(pos[:, None, :] - seg[None, :, :], axis=2), axis=1)
+            assert np.all(d <= TRACE_RADIUS + FLOAT32_M)  # nothing drawn across the gap
+    half = pen.copy()
+    half[5, 0] = np.nan
+    with pytest.raises(InvalidInputError, match=r"trace has non-finite entries \(rows of NaN"):
+        animation_html(m, qs, DT, tmp_path / "h.html", trace=half)
+
+
 def test_animation_arrows_and_com_follow_their_frames(tmp_path, rng):
     m = biomech.load("leg2")
     n = 40

@@ -35,7 +35,8 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
     """Draw ``scene`` moving along ``qs`` (N, nq), step ``dt`` (s), into meshcat ``vis``.
 
     trace:  (N, 3) world points revealed in step with the motion (point i appears at frame i,
-            e.g. the pen tip), or (M, 3) with M != N drawn whole from the start.
+            e.g. the pen tip), or (M, 3) with M != N drawn whole from the start; rows of NaN
+            are gaps (the pen lifted).
     arrows: N lists of (origin, vector) pairs (world, any count per frame, e.g. ground reaction
             forces at the centres of pressure), drawn at ``arrow_scale`` metres per unit of the
             vector; ``None`` scales the longest to ARROW_AUTO_LENGTH.
@@ -62,7 +63,7 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
         item.draw(vis, scene, Q[0])
         pts.append(np.asarray(item.extent(scene, Q[0]), dtype=float).reshape(-1, 3))
     if trace is not None:
-        pts.append(_draw_trace(meshcat, vis, anim, ov.points3(trace, "trace"), idx, n))
+        pts.append(_draw_trace(meshcat, vis, anim, ov.points3(trace, "trace", gaps=True), idx, n))
     if com is not None:
         pts.append(_draw_com(meshcat, vis, anim, ov.points3(com, "com"), idx, n))
     if arrows is not None:
@@ -138,19 +139,23 @@ def _quat_xyzw(R: np.ndarray) -> list[float]:
 
 def _draw_trace(meshcat: Any, vis: Any, anim: Any, P: np.ndarray, idx: list[int],
                 n: int) -> np.ndarray:
-    """Trace drawn whole (len != n) or as one chunk per written frame, visible from its frame."""
+    """Trace drawn whole (len != n) or as one chunk per written frame, visible from its frame;
+    NaN rows are gaps and chunks with nothing to draw are left out."""
+    drawn = P[np.isfinite(P).all(axis=1)]
     if len(P) != n or len(idx) == 1:
         trace = ov.polyline_object(meshcat, P, ov.TRACE_RGB, ov.TRACE_RADIUS)
         vis["overlays/trace"].set_object(trace)
-        return P
+        return drawn
     for j in range(1, len(idx)):
         node = f"overlays/trace/{j:05d}"
         chunk = P[idx[j - 1]: idx[j] + 1]
+        if not np.isfinite(chunk).all(axis=1).any():
+            continue
         vis[node].set_object(ov.polyline_object(meshcat, chunk, ov.TRACE_RGB, ov.TRACE_RADIUS))
         vis[node].set_property("visible", False)
         _key(anim, vis, node, 0, "visible", "boolean", False)
         _key(anim, vis, node, idx[j], "visible", "boolean", True)
-    return P
+    return drawn
 
 
 def _draw_com(meshcat: Any, vis: Any, anim: Any, C: np.ndarray, idx: list[int],

@@ -140,7 +140,8 @@ def animation_html(model: Any, qs: Any, dt: float, path: str | os.PathLike, *,
     """Write a self-contained HTML animation of ``model`` along ``qs`` (N, nq), step ``dt`` (s).
 
     trace:  (N, 3) world points revealed in step with the motion (point i appears at frame i,
-            e.g. the pen tip), or (M, 3) with M != N drawn whole from the start.
+            e.g. the pen tip), or (M, 3) with M != N drawn whole from the start; rows of NaN
+            are gaps (the pen lifted).
     arrows: N lists of (origin, vector) pairs (world, any count per frame, e.g. ground reaction
             forces at the centres of pressure), drawn at ``arrow_scale`` metres per unit of the
             vector; ``None`` scales the longest to 0.5 m.

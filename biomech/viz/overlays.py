@@ -36,25 +36,30 @@ HEAD_LENGTH = 6.0
 HEAD_RADIUS = 2.5
 
 
-def points3(points: Any, what: str) -> np.ndarray:
-    """Check and return an array of shape (N, 3) of finite world points."""
+def points3(points: Any, what: str, gaps: bool = False) -> np.ndarray:
+    """Check and return an array of shape (N, 3) of finite world points; with ``gaps`` a row of
+    three NaN is a gap (e.g. the pen lifted), but at least one row must be finite."""
     arr = np.asarray(points, dtype=float)
     if arr.ndim == 1 and arr.shape == (3,):
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 1:
         raise InvalidInputError(f"{what} must have shape (N, 3) with N >= 1, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{what} has non-finite entries")
+    finite = np.isfinite(arr).all(axis=1)
+    gap = np.isnan(arr).all(axis=1) if gaps else np.zeros(len(arr), bool)
+    if not np.all(finite | gap) or not finite.any():
+        allowed = " (rows of NaN mark gaps, at least one row finite)" if gaps else ""
+        raise InvalidInputError(f"{what} has non-finite entries{allowed}")
     return arr
 
 
 def tube_mesh(meshcat: Any, points: np.ndarray, radius: float, sides: int = 6) -> Any:
-    """Triangle mesh of a polyline drawn as one open prism of ``radius`` per segment."""
+    """Triangle mesh of a polyline drawn as one open prism of ``radius`` per segment; segments
+    touching a NaN row (a gap) are left out."""
     verts, faces = [], []
     for a, b in zip(points[:-1], points[1:]):
         t = b - a
         length = np.linalg.norm(t)
-        if length == 0.0:
+        if not length > 0.0:  # zero length, or NaN across a gap
             continue
         t = t / length
         helper = np.array([0.0, 0.0, 1.0]) if abs(t[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
@@ -70,7 +75,7 @@ def tube_mesh(meshcat: Any, points: np.ndarray, radius: float, sides: int = 6) -
             i0, i1 = base + 2 * k, base + 2 * ((k + 1) % sides)
             faces += [[i0, i1, i1 + 1], [i0, i1 + 1, i0 + 1]]
     if not faces:  # a single point or a zero-length polyline: a tiny octahedron
-        c = points[0]
+        c = points[np.isfinite(points).all(axis=1)][0]
         verts = [c + radius * e for e in np.vstack([np.eye(3), -np.eye(3)])]
         faces = [[0, 1, 2], [3, 4, 5], [0, 4, 2], [3, 1, 5], [0, 1, 5], [3, 4, 2], [0, 4, 5],
                  [3, 1, 2]]
