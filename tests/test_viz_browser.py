@@ -10,11 +10,12 @@ import pytest
 
 import biomech
 from biomech.errors import InvalidInputError, MissingExtraError
-from biomech.viz import animation_html, pose_html
+from biomech.viz import pose_html
 from biomech.viz.screenshot import screenshot as screenshot_png
-from biomech.viz.overlays import TRACE_RGB
+from biomech.viz.overlays import TRACE_RADIUS, TRACE_RGB
 from biomech.viz.scene import BACKGROUND_RGB, Scene
-from tests.vizpage import DT, HEIGHT, WIDTH, commands, project, screenshot, writer_motion
+from tests.tolerances import FLOAT32_M
+from tests.vizpage import HEIGHT, WIDTH, by_path, commands, float_array, project, screenshot
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -79,23 +80,37 @@ def test_body_is_drawn_where_it_is_and_two_poses_differ(tmp_path, rng):
 
 
 def test_writing_animation_ends_showing_the_pen_trace(tmp_path):
-    m = biomech.load("writer5")
-    qs, pen = writer_motion(m)
-    with_trace = animation_html(m, qs, DT, tmp_path / "trace.html", trace=pen)
-    without = animation_html(m, qs, DT, tmp_path / "plain.html")
-    img = screenshot(with_trace, tmp_path / "trace.png")
-    plain = screenshot(without, tmp_path / "plain.png")
+    from biomech.writing import animation, writer
+
+    w = writer.write("m")
+    page = animation.write_html(w, tmp_path / "m.html")
+    cmds = commands(page.read_text())
+    down = np.asarray(w.plan.pen_down, bool)
+    # the page's trace is the run's pen path (x, y) in one plane above the arm
+    objects = by_path(cmds, "set_object")
+    verts = np.vstack([
+        float_array(o["object"]["geometries"][0]["data"]["attributes"]["position"])
+        for path, o in objects.items() if path.startswith("/meshcat/overlays/trace/")])
+    z0 = float(np.median(verts[:, 2]))
+    assert np.max(np.abs(verts[:, 2] - z0)) <= TRACE_RADIUS + FLOAT32_M
+    d = np.min(np.linalg.norm(verts[:, None, :2] - w.pen[down][None, :, :], axis=2), axis=1)
+    assert np.max(d) <= TRACE_RADIUS + FLOAT32_M
+    # in the browser, at the end of the animation, the ink lies along the projected pen path...
+    img = screenshot(page, tmp_path / "m.png")
     ink = ~off_colour(img, TRACE_RGB)
-    assert (~off_colour(plain, TRACE_RGB)).sum() == 0  # nothing else has the trace colour
     assert ink.sum() > 300
-    # the ink lies along the projected pen path (the part not hidden behind the arm)
-    px = project(pen, commands(with_trace.read_text()))
     rows, cols = np.nonzero(ink)
-    assert np.mean(polyline_distance(np.c_[cols, rows], px) < 4) > 0.95
-    # and it is the whole path, not its first chunks: most pen samples have ink next to them
-    # (the others are hidden behind the arm)
-    near = [np.min(np.hypot(cols - c, rows - r)) < 4 for c, r in px]
-    assert np.mean(near) > 0.5
+    P = np.c_[w.pen, np.full(len(w.pen), z0)]
+    px = project(P, cmds)
+    # the tube's radius on screen, plus two pixels of antialiasing
+    width = np.median(np.linalg.norm(project(P + [TRACE_RADIUS, 0, 0], cmds) - px, axis=1)) + 2
+    strokes = np.split(np.arange(len(down)), np.flatnonzero(np.diff(down.astype(int))) + 1)
+    dist = np.min([polyline_distance(np.c_[cols, rows], px[s]) for s in strokes if down[s[0]]],
+                  axis=0)
+    assert np.mean(dist < width) > 0.95
+    # ... and covers all of it, not its first chunks only
+    near = [np.min(np.hypot(cols - c, rows - r)) < width for c, r in px[down]]
+    assert np.mean(near) > 0.9
 
 
 def test_screenshot_refuses_a_missing_page(tmp_path):

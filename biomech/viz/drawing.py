@@ -31,7 +31,7 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
                    arrows: Any = None, com: Any = None, fps: float | None = None,
                    arrow_scale: float | None = None, overlays: Sequence[Any] = (),
                    camera_direction: Sequence[float] = CAMERA_DIRECTION,
-                   repetitions: int = 1) -> None:
+                   frame_points: Any = None, repetitions: int = 1) -> None:
     """Draw ``scene`` moving along ``qs`` (N, nq), step ``dt`` (s), into meshcat ``vis``.
 
     trace:  (N, 3) world points revealed in step with the motion (point i appears at frame i,
@@ -44,6 +44,8 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
     fps:    most frames per second written (default 30); playback is real time.
     overlays: static :mod:`biomech.viz.overlays` objects drawn at qs[0].
     camera_direction: world direction from the scene's centre to the camera.
+    frame_points: (K, 3) world points the camera frames (default: the body over the motion
+            and every overlay).
     repetitions: how many times the animation plays; it then stays on its last frame.
     """
     meshcat = require_meshcat()
@@ -70,6 +72,8 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
         pts.append(_draw_arrows(vis, anim, _arrow_lists(arrows, n), idx, arrow_scale))
     if not (isinstance(repetitions, int) and repetitions >= 1):
         raise InvalidInputError(f"repetitions must be an integer >= 1, got {repetitions!r}")
+    if frame_points is not None:
+        pts = [ov.points3(frame_points, "frame_points")]
     frame_camera(vis, np.vstack(pts), camera_direction)
     vis.set_animation(anim, play=True, repetitions=repetitions)
 

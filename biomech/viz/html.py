@@ -136,7 +136,7 @@ def animation_html(model: Any, qs: Any, dt: float, path: str | os.PathLike, *,
                    fps: float | None = None, arrow_scale: float | None = None,
                    overlays: Sequence[Any] = (),
                    camera_direction: Sequence[float] = CAMERA_DIRECTION,
-                   repetitions: int = 1) -> Path:
+                   frame_points: Any = None, repetitions: int = 1) -> Path:
     """Write a self-contained HTML animation of ``model`` along ``qs`` (N, nq), step ``dt`` (s).
 
     trace:  (N, 3) world points revealed in step with the motion (point i appears at frame i,
@@ -148,12 +148,13 @@ def animation_html(model: Any, qs: Any, dt: float, path: str | os.PathLike, *,
     com:    (N, 3) centre of mass per frame, drawn as a moving sphere.
     fps:    most frames per second written (default 30); playback is real time.
     overlays: static :mod:`biomech.viz.overlays` objects drawn at qs[0] (e.g. the letter).
-    camera_direction, repetitions: as :func:`biomech.viz.drawing.draw_animation`.
+    camera_direction, frame_points, repetitions: as :func:`biomech.viz.drawing.draw_animation`.
 
     The file is written atomically; returns its path.
     """
     vis = offline_visualizer()
     draw_animation(vis, Scene(model), qs, dt, trace=trace, arrows=arrows, com=com, fps=fps,
                    arrow_scale=arrow_scale, overlays=overlays,
-                   camera_direction=camera_direction, repetitions=repetitions)
+                   camera_direction=camera_direction, frame_points=frame_points,
+                   repetitions=repetitions)
     return write_text_atomic(path, vis.static_html())
