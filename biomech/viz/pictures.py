@@ -52,9 +52,28 @@ def models(out_dir: Path) -> Path:
     return out
 
 
+def writing(out_dir: Path) -> Path:
+    """``writing.png``: the end of the animation of writer5 writing "m" (``biomech write m``):
+    the pen trace over the prescribed letter."""
+    from PIL import Image
+
+    from biomech.writing import animation, writer
+
+    run = writer.write("m")
+    out = out_dir / "writing.png"
+    with tempfile.TemporaryDirectory() as tmp:
+        page = animation.write_html(run, Path(tmp, "m.html"))
+        with Image.open(screenshot(page, Path(tmp, "m.png"), size=(800, 600))) as img:
+            cropped = img.convert("RGB").crop((0, CONTROLS_ROWS, *img.size))
+        with atomic_path(out) as tmp_png:
+            cropped.save(tmp_png, format="png")
+    return out
+
+
 #: picture name -> function writing it into a folder and returning its path
 PICTURES: dict[str, Callable[[Path], Path]] = {
     "models": models,
+    "writing": writing,
 }
 
 
