@@ -244,6 +244,7 @@ def test_animation_repeats_as_asked(tmp_path):
 
 @pytest.mark.parametrize("kwargs,match", [
     ({"dt": 0.0}, r"dt must be a positive number of seconds, got 0.0"),
+    ({"dt": "fast"}, r"dt must be a positive number of seconds, got fast"),
     ({"fps": -1.0}, r"fps must be a positive number of frames per second, got -1.0"),
     ({"qs": np.zeros((4, 3))}, r"qs must have shape \(N, nq\) with N >= 1 and nq = 2, got \(4, 3\)"),
     ({"com": np.zeros((3, 3))}, r"com must have one point per frame: shape \(4, 3\), got \(3, 3\)"),

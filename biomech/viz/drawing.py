@@ -51,9 +51,11 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
     meshcat = require_meshcat()
     Q = trajectory(scene.pin, qs)
     n = len(Q)
-    idx = sample_indices(n, float(dt), fps)
+    idx = sample_indices(n, dt, fps)
     items = ov.check_overlays(overlays)
-    anim = meshcat.animation.Animation(default_framerate=1.0 / float(dt))
+    if not (isinstance(repetitions, int) and repetitions >= 1):
+        raise InvalidInputError(f"repetitions must be an integer >= 1, got {repetitions!r}")
+    anim = meshcat.animation.Animation(default_framerate=1.0 / _number(dt))
     scene.draw(vis)
     scene.show(vis, Q[0])
     for i in idx:
@@ -70,8 +72,6 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
         pts.append(_draw_com(meshcat, vis, anim, ov.points3(com, "com"), idx, n))
     if arrows is not None:
         pts.append(_draw_arrows(vis, anim, _arrow_lists(arrows, n), idx, arrow_scale))
-    if not (isinstance(repetitions, int) and repetitions >= 1):
-        raise InvalidInputError(f"repetitions must be an integer >= 1, got {repetitions!r}")
     if frame_points is not None:
         pts = [ov.points3(frame_points, "frame_points")]
     frame_camera(vis, np.vstack(pts), camera_direction)
@@ -97,15 +97,22 @@ def draw_pose(vis: Any, scene: Scene, q: Any, overlays: Sequence[Any] = (), *,
     frame_camera(vis, np.vstack(pts), camera_direction)
 
 
+def _number(x: Any) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
 def sample_indices(n: int, dt: float, fps: float | None) -> list[int]:
     """Indices of the samples written: every s-th, s = max(1, round(1 / (dt fps))), plus the
     last one, so that playback stays real time at no more than ~fps frames per second."""
-    rate = DEFAULT_FPS if fps is None else fps
-    if not (np.isfinite(dt) and dt > 0):
+    rate = DEFAULT_FPS if fps is None else _number(fps)
+    if not (np.isfinite(_number(dt)) and _number(dt) > 0):
         raise InvalidInputError(f"dt must be a positive number of seconds, got {dt}")
     if not (np.isfinite(rate) and rate > 0):
         raise InvalidInputError(f"fps must be a positive number of frames per second, got {fps}")
-    stride = max(1, int(round(1.0 / (dt * rate))))
+    stride = max(1, int(round(1.0 / (_number(dt) * rate))))
     idx = list(range(0, n, stride))
     if idx[-1] != n - 1:
         idx.append(n - 1)
