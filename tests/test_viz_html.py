@@ -100,6 +100,13 @@ def test_pose_overlays_are_drawn_where_asked(tmp_path):
                       ["geometries"][0]["data"]["attributes"]["position"])
     dist = np.hypot(pos[:, 1] - 0.0, pos[:, 2] - 1.0)
     assert np.max(np.abs(dist - TRACE_RADIUS)) <= FLOAT32_M
+    # radius 0: a one-pixel line through exactly the given points
+    cmds = commands(pose_html(m, q, tmp_path / "l.html",
+                              overlays=[Polyline(line, radius=0.0)]).read_text())
+    obj = by_path(cmds, "set_object")["/meshcat/overlays/trace"]["object"]
+    assert obj["object"]["type"] == "Line"
+    pos = float_array(obj["geometries"][0]["data"]["attributes"]["position"])
+    assert np.max(np.abs(pos - line)) <= FLOAT32_M
 
 
 def chain_masses(path):
