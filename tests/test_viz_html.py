@@ -100,6 +100,13 @@ def test_pose_overlays_are_drawn_where_asked(tmp_path):
                       ["geometries"][0]["data"]["attributes"]["position"])
     dist = np.hypot(pos[:, 1] - 0.0, pos[:, 2] - 1.0)
     assert np.max(np.abs(dist - TRACE_RADIUS)) <= FLOAT32_M
+    # radius 0: a one-pixel line through exactly the given points
+    cmds = commands(pose_html(m, q, tmp_path / "l.html",
+                              overlays=[Polyline(line, radius=0.0)]).read_text())
+    obj = by_path(cmds, "set_object")["/meshcat/overlays/trace"]["object"]
+    assert obj["object"]["type"] == "Line"
+    pos = float_array(obj["geometries"][0]["data"]["attributes"]["position"])
+    assert np.max(np.abs(pos - line)) <= FLOAT32_M
 
 
 def chain_masses(path):
@@ -150,6 +157,31 @@ def test_animation_keys_replay_the_motion_in_real_time(tmp_path):
         seg = pen[idx[j - 1]: idx[j] + 1]
         d = np.min(np.linalg.norm(pos[:, None, :] - seg[None, :, :], axis=2), axis=1)
         assert np.all(d <= TRACE_RADIUS + FLOAT32_M)
+
+
+def test_trace_gaps_lift_the_pen(tmp_path):
+    m = biomech.load("writer5")
+    qs, pen = writer_motion(m)
+    lifted = np.zeros(N, bool)
+    lifted[20:41] = True
+    trace = np.where(lifted[:, None], np.nan, pen)
+    cmds = commands(animation_html(m, qs, DT, tmp_path / "g.html", trace=trace).read_text())
+    idx = sample_indices(N, DT, None)
+    objects = by_path(cmds, "set_object")
+    for j in range(1, len(idx)):
+        node = f"/meshcat/overlays/trace/{j:05d}"
+        covered = ~lifted[idx[j - 1]: idx[j] + 1]
+        assert (node in objects) == bool(covered.any())
+        if node in objects:
+            geometry = objects[node]["object"]["geometries"][0]
+            pos = float_array(geometry["data"]["attributes"]["position"])
+            seg = pen[idx[j - 1]: idx[j] + 1][covered]
+            d = np.min(np.linalg.norm(pos[:, None, :] - seg[None, :, :], axis=2), axis=1)
+            assert np.all(d <= TRACE_RADIUS + FLOAT32_M)  # nothing drawn across the gap
+    half = pen.copy()
+    half[5, 0] = np.nan
+    with pytest.raises(InvalidInputError, match=r"trace has non-finite entries \(rows of NaN"):
+        animation_html(m, qs, DT, tmp_path / "h.html", trace=half)
 
 
 def test_animation_arrows_and_com_follow_their_frames(tmp_path, rng):
@@ -219,6 +251,7 @@ def test_animation_repeats_as_asked(tmp_path):
 
 @pytest.mark.parametrize("kwargs,match", [
     ({"dt": 0.0}, r"dt must be a positive number of seconds, got 0.0"),
+    ({"dt": "fast"}, r"dt must be a positive number of seconds, got fast"),
     ({"fps": -1.0}, r"fps must be a positive number of frames per second, got -1.0"),
     ({"qs": np.zeros((4, 3))}, r"qs must have shape \(N, nq\) with N >= 1 and nq = 2, got \(4, 3\)"),
     ({"com": np.zeros((3, 3))}, r"com must have one point per frame: shape \(4, 3\), got \(3, 3\)"),

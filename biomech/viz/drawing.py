@@ -31,11 +31,12 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
                    arrows: Any = None, com: Any = None, fps: float | None = None,
                    arrow_scale: float | None = None, overlays: Sequence[Any] = (),
                    camera_direction: Sequence[float] = CAMERA_DIRECTION,
-                   repetitions: int = 1) -> None:
+                   frame_points: Any = None, repetitions: int = 1) -> None:
     """Draw ``scene`` moving along ``qs`` (N, nq), step ``dt`` (s), into meshcat ``vis``.
 
     trace:  (N, 3) world points revealed in step with the motion (point i appears at frame i,
-            e.g. the pen tip), or (M, 3) with M != N drawn whole from the start.
+            e.g. the pen tip), or (M, 3) with M != N drawn whole from the start; rows of NaN
+            are gaps (the pen lifted).
     arrows: N lists of (origin, vector) pairs (world, any count per frame, e.g. ground reaction
             forces at the centres of pressure), drawn at ``arrow_scale`` metres per unit of the
             vector; ``None`` scales the longest to ARROW_AUTO_LENGTH.
@@ -43,14 +44,18 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
     fps:    most frames per second written (default 30); playback is real time.
     overlays: static :mod:`biomech.viz.overlays` objects drawn at qs[0].
     camera_direction: world direction from the scene's centre to the camera.
+    frame_points: (K, 3) world points the camera frames (default: the body over the motion
+            and every overlay).
     repetitions: how many times the animation plays; it then stays on its last frame.
     """
     meshcat = require_meshcat()
     Q = trajectory(scene.pin, qs)
     n = len(Q)
-    idx = sample_indices(n, float(dt), fps)
+    idx = sample_indices(n, dt, fps)
     items = ov.check_overlays(overlays)
-    anim = meshcat.animation.Animation(default_framerate=1.0 / float(dt))
+    if not (isinstance(repetitions, int) and repetitions >= 1):
+        raise InvalidInputError(f"repetitions must be an integer >= 1, got {repetitions!r}")
+    anim = meshcat.animation.Animation(default_framerate=1.0 / _number(dt))
     scene.draw(vis)
     scene.show(vis, Q[0])
     for i in idx:
@@ -62,13 +67,13 @@ def draw_animation(vis: Any, scene: Scene, qs: Any, dt: float, *, trace: Any = N
         item.draw(vis, scene, Q[0])
         pts.append(np.asarray(item.extent(scene, Q[0]), dtype=float).reshape(-1, 3))
     if trace is not None:
-        pts.append(_draw_trace(meshcat, vis, anim, ov.points3(trace, "trace"), idx, n))
+        pts.append(_draw_trace(meshcat, vis, anim, ov.points3(trace, "trace", gaps=True), idx, n))
     if com is not None:
         pts.append(_draw_com(meshcat, vis, anim, ov.points3(com, "com"), idx, n))
     if arrows is not None:
         pts.append(_draw_arrows(vis, anim, _arrow_lists(arrows, n), idx, arrow_scale))
-    if not (isinstance(repetitions, int) and repetitions >= 1):
-        raise InvalidInputError(f"repetitions must be an integer >= 1, got {repetitions!r}")
+    if frame_points is not None:
+        pts = [ov.points3(frame_points, "frame_points")]
     frame_camera(vis, np.vstack(pts), camera_direction)
     vis.set_animation(anim, play=True, repetitions=repetitions)
 
@@ -92,15 +97,22 @@ def draw_pose(vis: Any, scene: Scene, q: Any, overlays: Sequence[Any] = (), *,
     frame_camera(vis, np.vstack(pts), camera_direction)
 
 
+def _number(x: Any) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
 def sample_indices(n: int, dt: float, fps: float | None) -> list[int]:
     """Indices of the samples written: every s-th, s = max(1, round(1 / (dt fps))), plus the
     last one, so that playback stays real time at no more than ~fps frames per second."""
-    rate = DEFAULT_FPS if fps is None else fps
-    if not (np.isfinite(dt) and dt > 0):
+    rate = DEFAULT_FPS if fps is None else _number(fps)
+    if not (np.isfinite(_number(dt)) and _number(dt) > 0):
         raise InvalidInputError(f"dt must be a positive number of seconds, got {dt}")
     if not (np.isfinite(rate) and rate > 0):
         raise InvalidInputError(f"fps must be a positive number of frames per second, got {fps}")
-    stride = max(1, int(round(1.0 / (dt * rate))))
+    stride = max(1, int(round(1.0 / (_number(dt) * rate))))
     idx = list(range(0, n, stride))
     if idx[-1] != n - 1:
         idx.append(n - 1)
@@ -138,19 +150,23 @@ def _quat_xyzw(R: np.ndarray) -> list[float]:
 
 def _draw_trace(meshcat: Any, vis: Any, anim: Any, P: np.ndarray, idx: list[int],
                 n: int) -> np.ndarray:
-    """Trace drawn whole (len != n) or as one chunk per written frame, visible from its frame."""
+    """Trace drawn whole (len != n) or as one chunk per written frame, visible from its frame;
+    NaN rows are gaps and chunks with nothing to draw are left out."""
+    drawn = P[np.isfinite(P).all(axis=1)]
     if len(P) != n or len(idx) == 1:
         trace = ov.polyline_object(meshcat, P, ov.TRACE_RGB, ov.TRACE_RADIUS)
         vis["overlays/trace"].set_object(trace)
-        return P
+        return drawn
     for j in range(1, len(idx)):
         node = f"overlays/trace/{j:05d}"
         chunk = P[idx[j - 1]: idx[j] + 1]
+        if not np.isfinite(chunk).all(axis=1).any():
+            continue
         vis[node].set_object(ov.polyline_object(meshcat, chunk, ov.TRACE_RGB, ov.TRACE_RADIUS))
         vis[node].set_property("visible", False)
         _key(anim, vis, node, 0, "visible", "boolean", False)
         _key(anim, vis, node, idx[j], "visible", "boolean", True)
-    return P
+    return drawn
 
 
 def _draw_com(meshcat: Any, vis: Any, anim: Any, C: np.ndarray, idx: list[int],

@@ -1,10 +1,10 @@
-"""The self-contained HTML animation of a writing run, drawn by :func:`biomech.viz.animation_html`
-(meshcat, viewer JavaScript inlined, no network; extra ``viz``): the arm ``writer5`` moving along
-the run, the pen trace revealed as it is written, and the prescribed letter as static strokes.
-
-The trace is the pen tip's x, y drawn at height ``DRAW_Z`` above the writing plane (the arm's
-segments, a few centimetres thick, would hide it at z = 0) and lifted by a further ``PEN_UP_Z``
-while the pen moves between strokes, so that the pen-up moves are visible as such.
+"""The HTML animation of a writing run, drawn by :func:`biomech.viz.animation_html` like every
+command's animation: the writer5 model (its URDF visuals) moving along the computed q(t), the
+prescribed letter drawn whole (pen-down strokes, light grey) and the pen trace, revealed as it is
+written with gaps where the pen is lifted. The arm's visuals are centred on the writing plane,
+so letter and trace are drawn just above them (lifted by the arm's half thickness) for the view
+from above; the camera frames the text and a margin around it. One self-contained HTML file
+(viewer JavaScript inlined, no network); meshcat is the optional extra ``viz``.
 """
 
 from __future__ import annotations
@@ -13,23 +13,46 @@ from pathlib import Path
 
 import numpy as np
 
-#: height above the writing plane at which the letter and the trace are drawn, m
-DRAW_Z = 0.045
-#: extra height of the trace during pen-up moves, m
-PEN_UP_Z = 0.004
-#: radius of the drawn letter, m (the letter is about 13 mm tall)
-LINE_RADIUS = 0.0006
-#: the camera looks down on the table, slightly from the front
-CAMERA_DIRECTION = (0.35, -0.2, 1.0)
+#: colour (RGB in [0, 1]) and tube radius (m) of the prescribed letter
+LETTER_RGB = (0.85, 0.85, 0.85)
+LETTER_RADIUS = 0.0012
+#: frames per second of the animation (playback in real time)
+FPS = 30
+#: the camera looks down on the writing plane from above, the text's up (+y) up in the image
+CAMERA_DIRECTION = (0.0, -0.4, 1.0)
+#: margin (m) around the text in the view; clearance (m) of the trace above the arm; the letter
+#: lies this much lower (m), under the trace that covers it
+MARGIN = 0.04
+CLEARANCE = 0.001
+LETTER_DEPTH = 0.0015
+
+
+def _pen_xyz(w) -> np.ndarray:
+    """World pen-tip positions (N, 3) along the run: frame ``pen`` by forward kinematics."""
+    from biomech import dynamics
+
+    m = w.plan.model
+    return np.array([dynamics.frame_placement(m, q, "pen").translation for q in w.q])
 
 
 def write_html(w, path: str | Path) -> Path:
-    """Write the animation of run ``w`` (:class:`biomech.writing.Writing`) to ``path``."""
-    from biomech.viz import Polyline, animation_html
+    """Write the animation of run ``w`` (:class:`biomech.writing.Writing`) to ``path``
+    atomically; returns the path."""
+    from biomech.viz import Polyline, Scene, animation_html
 
-    p = w.plan
-    trace = np.c_[w.pen, DRAW_Z + np.where(p.pen_down, 0.0, PEN_UP_Z)]
-    letter = [Polyline(np.c_[s, np.full(len(s), DRAW_Z - 0.0005)], rgb=(0.0, 0.0, 0.0), radius=LINE_RADIUS, name=f"letter{i}")
-              for i, s in enumerate(p.path.strokes())]
-    return animation_html(p.model, w.q, float(w.t[1] - w.t[0]), path, trace=trace, overlays=letter,
-                          camera_direction=CAMERA_DIRECTION)
+    pen = _pen_xyz(w)
+    down = np.asarray(w.plan.pen_down, bool)
+    scene = Scene(w.plan.model)
+    top = max(scene.extent_points(q)[:, 2].max() for q in w.q[:: max(1, len(w.q) // 20)])
+    pen = pen + [0.0, 0.0, top - pen[:, 2].max() + CLEARANCE]
+    letter = np.c_[w.plan.r_ref, pen[:, 2] - LETTER_DEPTH]  # in the plane the pen writes in
+    cuts = np.flatnonzero(np.diff(down.astype(int))) + 1
+    strokes = [s for s in np.split(np.arange(len(down)), cuts) if down[s[0]] and len(s) > 1]
+    overlays = [Polyline(letter[s], LETTER_RGB, LETTER_RADIUS, f"letter/{k}")
+                for k, s in enumerate(strokes)]
+    trace = np.where(down[:, None], pen, np.nan)
+    text = np.vstack([letter[down], pen[down]])
+    lo, hi = text.min(axis=0) - MARGIN, text.max(axis=0) + MARGIN
+    return animation_html(w.plan.model, w.q, float(w.t[1] - w.t[0]), path, trace=trace,
+                          fps=FPS, overlays=overlays, camera_direction=CAMERA_DIRECTION,
+                          frame_points=np.array([lo, hi]))
