@@ -37,7 +37,8 @@ integration error). Eq. (36), qdd_r,opt = M_r^# (Qbar_0 + Q_r,opt) with M_r^# = 
 for three unknowns; the arm's true acceleration is qdd = E_b a_b + M^-1 (Qbar_0 + Q_r,opt), and its
 redundant part equals eq. (36) exactly when the residual of (30) is zero. Eq. (34) does not make it
 zero: u may leave the range of M_r, and then qdd_b = a_b + [M^-1 u]_b, i.e. the shoulder and elbow
-take a share of the fast local motion, about as large as with a plain pseudo-inverse.
+take a share of the fast local motion (measured on the "m": more elbow acceleration than the
+pseudo-inverse baseline's).
 
 The default (``consistent=True``, method "dp") therefore minimises the same criterion under eq. (32)
 *and* the two basic rows of eq. (30), E_b^T M^-1 (Qbar_0 + Q_r) = 0, i.e. qdd_b = a_b: u = M_r qdd_r
@@ -53,9 +54,11 @@ Self-motion (our addition, method "dp"). Eq. (29) fixes qdd_r only up to the one
 space of J_r, and nothing in it keeps q_r from drifting along that self-motion over a long text.
 The criterion is therefore taken about qdd_r0 = -K_d,self qd_r - K_p,self (q_r - q_r(0)):
 1/2 (qdd_r - qdd_r0)^T W (qdd_r - qdd_r0), which changes only the null-space part of qdd_r
-(K = 0 is eq. 29). We
-integrate the true forward dynamics (see :mod:`biomech.writing.simulate`) and record eq. (36) next
-to it.
+(K = 0 is eq. 29).
+
+Integration. We integrate the true forward dynamics (:mod:`biomech.writing.simulate`) under the
+computed Q and record eq. (36) next to it; with Q held over a step, r''_ref in r''_cmd is the mean
+prescribed acceleration over that step, (r'_ref(t_k + h) - r'_ref(t_k)) / h.
 
 Joint limits (our addition, section 5's letters d, t, l, j, g). Each redundant joint j with finite
 limits [lo_j, hi_j] gets the second-order barrier
@@ -111,15 +114,14 @@ class DPStep:
 
 def inv2(S: np.ndarray) -> np.ndarray:
     """Inverse of a 2x2 matrix (closed form; numpy's inv costs more than the whole formula)."""
-    a, b, c, d = S[0, 0], S[0, 1], S[1, 0], S[1, 1]
+    a, b, c, d = S.ravel().tolist()
     det = a * d - b * c
-    return np.array([[d, -b], [-c, a]]) / det
+    return np.array([[d / det, -b / det], [-c / det, a / det]])
 
 
 def inv3_sym(W: np.ndarray) -> np.ndarray:
     """Inverse of a symmetric 3x3 matrix by its adjugate."""
-    a, b, c = W[0, 0], W[0, 1], W[0, 2]
-    d, e, f = W[1, 1], W[1, 2], W[2, 2]
+    (a, b, c), (_, d, e), (_, _, f) = W.tolist()
     A, B, C = d * f - e * e, c * e - b * f, b * e - c * d
     det = a * A + b * B + c * C
     return np.array([[A, B, C], [B, a * f - c * c, b * c - a * e], [C, b * c - a * e, a * d - b * b]]) / det
@@ -134,11 +136,10 @@ def pinv_rows(A: np.ndarray) -> np.ndarray:
 
 def limit_bounds(q: np.ndarray, qd: np.ndarray, lower: np.ndarray, upper: np.ndarray,
                  alpha: float = ALPHA_LIMIT, delta: float = DELTA_LIMIT) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper barrier bounds on qdd_j for joints with values q, qd and limits."""
-    with np.errstate(invalid="ignore"):
-        lo = alpha**2 * (lower + delta - q) - 2 * alpha * qd
-        hi = alpha**2 * (upper - delta - q) - 2 * alpha * qd
-    return np.where(np.isfinite(lower), lo, -np.inf), np.where(np.isfinite(upper), hi, np.inf)
+    """Lower and upper barrier bounds on qdd_j for joints with values q, qd and limits (an
+    infinite limit gives an infinite bound)."""
+    d = 2 * alpha * qd
+    return alpha**2 * (lower + delta - q) - d, alpha**2 * (upper - delta - q) - d
 
 
 def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=None, hi=None,
@@ -165,8 +166,12 @@ def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=N
 
 
 def _inside(y, lo, hi, rtol=1e-12) -> bool:
-    tol = rtol * (1 + np.abs(y))
-    return bool(np.all(y >= lo - tol) and np.all(y <= hi + tol))
+    """lo <= y <= hi row-wise, to rtol (1 + |y|); on Python floats (a few entries)."""
+    for a, low, high in zip(y.tolist(), lo.tolist(), hi.tolist()):
+        tol = rtol * (1 + abs(a))
+        if a < low - tol or a > high + tol:
+            return False
+    return True
 
 
 def constraint_rows(Minv: np.ndarray, J: np.ndarray, A: np.ndarray, M_b: np.ndarray, a_b: np.ndarray,
