@@ -143,6 +143,24 @@ def test_generalized_forces_eq12_eq13(chain, rng):
     assert_close(chain.actuator_forces(q, vec, vec), tau, what="eq. 13")
 
 
+def test_point_force_matches_pinocchio_external_wrench(rng):
+    """Eq. (12) vs Pinocchio: rnea(q, qd, qdd) - rnea(q, qd, qdd, f_ext) = Q^a of the load."""
+    path = biomech.load("torso_arm15").urdf_path
+    ch = Chain.from_urdf(path)
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    q, qd, qdd, _ = random_state(ch, rng)
+    for link in ("hand", ch.link_names[5]):
+        point, F, M = rng.normal(size=3) * 0.1, rng.normal(size=3) * 10, rng.normal(size=3)
+        P = ch.position(q, link, point)
+        pin.forwardKinematics(model, data, q)
+        jid = model.frames[model.getFrameId(link, pin.BODY)].parentJoint
+        fext = [pin.Force.Zero() for _ in range(model.njoints)]
+        fext[jid] = data.oMi[jid].actInv(pin.Force(F, np.cross(P, F) + M))
+        Q_pin = pin.rnea(model, data, q, qd, qdd) - pin.rnea(model, data, q, qd, qdd, fext)
+        assert_close(ch.point_force(q, link, F, point, M), Q_pin, what=f"eq. 12 at {link}")
+
+
 def test_batched_dynamics_equal_single_states(chain, rng):
     states = [random_state(chain, rng) for _ in range(3)]
     q, qd, qdd, Q = (np.stack(x) for x in zip(*states))

@@ -94,7 +94,6 @@ ERD_REFUSED = {
 }
 
 
-@pytest.mark.slow
 def test_every_example_robot_data_urdf_agrees_or_is_refused_clearly():
     """All 70 files of example-robot-data (trees up to 101 DOF): one state each, without Gamma."""
     from tests.erd import ROBOTS
