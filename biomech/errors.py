@@ -49,3 +49,7 @@ class UnreachableError(BiomechError):
 
 class InfeasibleError(BiomechError):
     """A physical outcome that makes the request impossible (a fall, a pulling foot, no gait)."""
+
+
+class SingularPostureError(InvalidInputError):
+    """A posture where a Jacobian the request needs loses rank (a straight knee, a gimbal lock)."""

@@ -1,0 +1,166 @@
+"""Closed kinematic chains in the covariant engine: loop closures (eq. 16), the constrained
+equations of motion with Lagrange multipliers (eq. 17) and the velocity constraints (eq. 18),
+solved as one KKT system; redundant constraints are found by rank and handled.
+
+A :class:`Constraint` keeps a constraint frame C fixed to link ``a`` (rotation ``R_a``, origin
+``p_a`` in that link's frame) on a partner frame fixed to link ``b`` (or to the root frame when
+``link_b`` is None). Type ``"point-3D"`` makes the two origins coincide (3 scalar equations, a
+spherical pair), ``"weld-6D"`` the two frames (6 equations). The paper's eq. (16) writes the same
+conditions for the chain j..r that closes on a branching link, projected on the axes p, q, r.
+
+With the l equations stacked, in root-frame axes,
+
+    Phi(q) = [ r_Ca(q) - r_Cb(q) ;  R_b rotvec(R_b^T R_a) ] = 0                          (16)
+    sum_a a_ag qdd^a + sum_ab Gamma_ab,g qd^a qd^b = Q_g + sum_s lambda_s b^s_g          (17)
+    sum_k b^s_k qd^k = 0,   b = dPhi/dq = [ T(C_a) - T(C_b) ; Omega_a - Omega_b ]      (18)
+
+(T, Omega the point Jacobians of eq. 8). Differentiating eq. (18) once more gives
+b qdd + A = 0 with A = A_a - A_b the adjoint vectors of eq. (2) (accelerations at qdd = 0), so
+
+    [ a    -b^T ] [ qdd    ]   [ Q - Gamma qd qd - g ]
+    [ b     0   ] [ lambda ] = [ -A                  ].
+
+lambda is the force (N) on link ``a`` at C (and, for a weld, the couple, N m), in root axes;
+link ``b`` receives -lambda. When b has rank r < l (redundant closures, e.g. a foot welded and
+also pinned at its heel), the system is solved in the r independent combinations U_r^T b of the
+rows (U_r: left singular vectors of b with sigma > rank_tol sigma_max); qdd is unique and lambda
+is the minimum-norm multiplier U_r lambda_r. The solve checks that the dropped combinations of
+the acceleration constraint hold too (they do for consistent closures).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from biomech.covariant.chain import Chain
+from biomech.errors import InfeasibleError, InvalidInputError
+
+#: constraint types and their number of scalar equations
+KINDS = {"point-3D": 3, "weld-6D": 6}
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """One loop closure: frame (R_a, p_a) of link_a on frame (R_b, p_b) of link_b (None: root)."""
+
+    kind: str
+    link_a: str
+    R_a: np.ndarray
+    p_a: np.ndarray
+    link_b: str | None
+    R_b: np.ndarray
+    p_b: np.ndarray
+    name: str = ""
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise InvalidInputError(f"constraint {self.name!r}: type {self.kind!r} is not one of {sorted(KINDS)}")
+
+
+@dataclass(frozen=True)
+class ConstrainedMotion:
+    """Solution of eq. (17)-(18): qdd (n,), lambda (l,) in constraint order, rank of b."""
+
+    qdd: np.ndarray
+    lam: np.ndarray
+    rank: int
+
+
+def _rotvec(R: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis times angle, rad) of a rotation matrix, angle in [0, pi]."""
+    c = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2.0
+    s = np.linalg.norm(w)
+    angle = np.arctan2(s, c)
+    if s < 1e-12:
+        return w  # small angle: rotvec ~ w (angle near pi does not occur for a closed loop)
+    return w * (angle / s)
+
+
+class ClosedChain:
+    """A :class:`~biomech.covariant.Chain` with loop closures (eq. 16-18)."""
+
+    def __init__(self, chain: Chain, constraints: list[Constraint], rank_tol: float = 1e-10):
+        self.chain = chain
+        self.constraints = list(constraints)
+        self.rank_tol = rank_tol
+
+    @property
+    def l(self) -> int:  # noqa: E743 - the paper's symbol for the number of constraint equations
+        """Number of scalar constraint equations l (3 per point, 6 per weld)."""
+        return sum(KINDS[c.kind] for c in self.constraints)
+
+    def _frame(self, q, link, R, p):
+        if link is None:
+            return R, p
+        R_l, p_l = self.chain.frame_placement(q, link)
+        return R_l @ R, p_l + R_l @ p
+
+    def residual(self, q) -> np.ndarray:
+        """Phi(q) of eq. (16), (l,): position gaps (m) and, for welds, orientation gaps (rad)."""
+        out = []
+        for c in self.constraints:
+            Ra, pa = self._frame(q, c.link_a, c.R_a, c.p_a)
+            Rb, pb = self._frame(q, c.link_b, c.R_b, c.p_b)
+            out.append(pa - pb)
+            if c.kind == "weld-6D":
+                out.append(Rb @ _rotvec(Rb.T @ Ra))
+        return np.concatenate(out) if out else np.zeros(0)
+
+    def _rows(self, q, c, qd=None):
+        """Rows of b (or of A when qd is given) for one constraint: a minus b."""
+        def one(link, p):
+            if qd is None:
+                return self.chain.jacobian(q, link, point=p)
+            return self.chain.adjoint_vector(q, qd, link, point=p)
+
+        ra = one(c.link_a, c.p_a)
+        if c.link_b is not None:
+            ra = ra - one(c.link_b, c.p_b)
+        return ra[:3] if c.kind == "point-3D" else ra
+
+    def b(self, q) -> np.ndarray:
+        """The coefficients b^s_k(q) of eq. (18), (l, n): b qd = 0 on the closed chain."""
+        q = self.chain._vec(q, "q")
+        if not self.constraints:
+            return np.zeros((0, self.chain.n))
+        return np.vstack([self._rows(q, c) for c in self.constraints])
+
+    def A(self, q, qd) -> np.ndarray:
+        """A = (db/dt) qd, (l,): the constraint acceleration at qdd = 0 (m/s^2, rad/s^2)."""
+        q, qd = self.chain._vec(q, "q"), self.chain._vec(qd, "qd")
+        if not self.constraints:
+            return np.zeros(0)
+        return np.concatenate([self._rows(q, c, qd) for c in self.constraints])
+
+    def forward_dynamics(self, q, qd, Q) -> ConstrainedMotion:
+        """qdd and lambda of eq. (17)-(18) by the KKT system in the module docstring.
+
+        Q: generalized applied forces (n,) (joint torques, N m or N); gravity is the chain's.
+        Raises InfeasibleError when the dropped (redundant) combinations of the acceleration
+        constraint are violated (inconsistent closures)."""
+        ch = self.chain
+        q, qd, Q = ch._vec(q, "q"), ch._vec(qd, "qd"), ch._vec(Q, "Q")
+        a = ch.metric(q)
+        h = ch.inverse_dynamics(q, qd, np.zeros_like(qd))  # Gamma qd qd + g
+        b, A = self.b(q), self.A(q, qd)
+        n, l = ch.n, b.shape[0]
+        if l == 0:
+            return ConstrainedMotion(np.linalg.solve(a, Q - h), np.zeros(0), 0)
+        U, s, _ = np.linalg.svd(b, full_matrices=False)
+        r = int(np.sum(s > self.rank_tol * s[0])) if s[0] > 0 else 0
+        Ur = U[:, :r]
+        br, Ar = Ur.T @ b, Ur.T @ A
+        K = np.block([[a, -br.T], [br, np.zeros((r, r))]])
+        sol = np.linalg.solve(K, np.concatenate([Q - h, -Ar]))
+        qdd, lam = sol[:n], Ur @ sol[n:]
+        gap = b @ qdd + A
+        scale = max(1.0, float(np.max(np.abs(A))))
+        if np.max(np.abs(gap)) > 1e-8 * scale:
+            raise InfeasibleError(
+                f"the {l} loop-closure equations have rank {r} and are inconsistent: the "
+                f"acceleration constraint b qdd + A = 0 is violated by {np.max(np.abs(gap)):.3e}"
+            )
+        return ConstrainedMotion(qdd, lam, r)

@@ -1,0 +1,108 @@
+"""The covariant engine's closed chains (eq. 16-18) against Pinocchio's constraintDynamics, on the
+fixed-pelvis `body` with both hands on one bar (the second closed chain of the sidecar file) and
+with redundant closures (a foot welded and also pinned at heel and toe)."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import biomech
+from biomech.covariant import Chain
+from biomech.covariant.closed import ClosedChain, Constraint
+from biomech.errors import InvalidInputError
+from biomech.locomotion import loops as L
+from biomech.locomotion.double_support import ConstrainedSolver
+from tests.tolerances import CONSTRAINED_REL, DYNAMICS_ABS, assert_close
+
+
+@pytest.fixture(scope="module")
+def fixed_body():
+    m = biomech.load("body")
+    return m, Chain.from_urdf(m.urdf_path), L.model_loops(m)
+
+
+def consistent_state(cc, q, rng):
+    """A velocity on the closed chain (b v = 0, eq. 18) and random joint torques."""
+    b = cc.b(q)
+    v = rng.normal(size=b.shape[1])
+    v -= np.linalg.pinv(b) @ (b @ v)
+    return v, rng.normal(scale=5.0, size=b.shape[1])
+
+
+@pytest.mark.parametrize("kind", ["weld-6D", "point-3D"])
+def test_bar_between_the_hands_engine_vs_pinocchio(fixed_body, rng, kind):
+    m, ch, lf = fixed_body
+    (bar,) = lf.select("bar")
+    loop = L.Loop("bar", kind, bar.frame_a, bar.frame_b, bar.placement_a, None)
+    for _ in range(3):
+        q = m.random_q(rng)
+        cc = ClosedChain(ch, L.engine_constraints(ch, [loop], q))
+        v, tau = consistent_state(cc, q, rng)
+        solver = ConstrainedSolver(m.pin, [loop], q)
+        a, lam = solver.solve(q, v, tau)
+        res = cc.forward_dynamics(q, v, tau)
+        assert res.rank == cc.l
+        assert_close(res.qdd, a, CONSTRAINED_REL, "qdd engine vs Pinocchio")
+        assert_close(res.lam, lam, CONSTRAINED_REL, "lambda (world axes) engine vs Pinocchio")
+        # eq. (17): the multipliers are the generalized force b^T lambda of the loop
+        M = biomech.dynamics.mass_matrix(m, q)
+        h = biomech.dynamics.nonlinear_effects(m, q, v)
+        assert_close(M @ res.qdd + h - tau, cc.b(q).T @ res.lam, CONSTRAINED_REL, "eq. 17")
+        # eq. (18) differentiated: b qdd + A = 0
+        assert np.max(np.abs(cc.b(q) @ res.qdd + cc.A(q, v))) < DYNAMICS_ABS * 1e3
+
+
+def test_residual_and_b_are_eq16_and_its_derivative(fixed_body, rng):
+    """b = dPhi/dq (eq. 18 from eq. 16) by central differences, on a loop with explicit
+    placements, where Phi is not zero."""
+    m, ch, _ = fixed_body
+    c = Constraint("weld-6D", "r_palm", np.eye(3), np.array([0.0, 0.0, 0.05]), "l_palm",
+                   pin.rpy.rpyToMatrix(0.1, -0.2, 0.3), np.array([0.0, -0.3, 0.0]))  # fmt: skip
+    cc = ClosedChain(ch, [c])
+    q = m.random_q(rng)
+    dq = rng.normal(size=ch.n)
+    eps = 1e-6
+    fd = (cc.residual(q + eps * dq) - cc.residual(q - eps * dq)) / (2 * eps)
+    # orientation rows: d/dt of the rotation vector equals the relative angular velocity only
+    # at Phi = 0, so compare the position rows here and the full rows on a closed loop below
+    assert_close(cc.b(q)[:3] @ dq, fd[:3], 1e-6, "position rows of b vs finite differences")
+    c0 = L.engine_constraints(ch, [L.Loop("bar", "weld-6D", "r_palm", "l_palm", pin.SE3.Identity(), None)], q)
+    cc0 = ClosedChain(ch, c0)
+    assert np.max(np.abs(cc0.residual(q))) < DYNAMICS_ABS
+    fd0 = (cc0.residual(q + eps * dq) - cc0.residual(q - eps * dq)) / (2 * eps)
+    assert_close(cc0.b(q) @ dq, fd0, 1e-6, "b vs finite differences at Phi = 0")
+
+
+def test_redundant_closures_rank_and_minimum_norm(rng):
+    """A foot welded (6) and pinned at heel and toe (3 + 3): rank 6 of 12. The engine finds the
+    rank, the accelerations equal those of the weld alone and of Pinocchio (mu > 0), the
+    resultant wrench is unique and the multiplier is the minimum-norm one."""
+    m = biomech.load("body", floating=True)
+    from biomech.locomotion.euler_base import euler_base_urdf
+
+    urdf = euler_base_urdf(m.urdf_path.read_text())
+    ch = Chain.from_urdf_string(urdf)
+    q = 0.2 * rng.normal(size=ch.n)
+    q[2] += 0.9
+    lf = L.model_loops(m)
+    red = lf.select(["r_foot", "r_heel", "r_toe"])
+    cc = ClosedChain(ch, L.engine_constraints(ch, red, q))
+    cc1 = ClosedChain(ch, L.engine_constraints(ch, red[:1], q))
+    v, tau = consistent_state(cc1, q, rng)
+    tau[:6] = 0.0
+    res, res1 = cc.forward_dynamics(q, v, tau), cc1.forward_dynamics(q, v, tau)
+    assert (res.rank, cc.l, res1.rank) == (6, 12, 6)
+    assert_close(res.qdd, res1.qdd, CONSTRAINED_REL, "qdd with redundant closures")
+    assert_close(cc.b(q).T @ res.lam, cc1.b(q).T @ res1.lam, CONSTRAINED_REL, "b^T lambda")
+    # minimum norm: lambda has no component in the null space of b^T
+    U, s, _ = np.linalg.svd(cc.b(q))
+    assert np.max(np.abs(U[:, 6:].T @ res.lam)) < CONSTRAINED_REL * np.max(np.abs(res.lam))
+    pm = pin.buildModelFromXML(urdf)
+    solver = ConstrainedSolver(pm, red, q, mu=1e-8, max_iter=200)
+    a, _ = solver.solve(q, v, tau)
+    assert_close(res.qdd, a, CONSTRAINED_REL, "qdd engine vs Pinocchio (proximal, redundant)")
+
+
+def test_bad_constraint_type():
+    with pytest.raises(InvalidInputError, match="type 'hinge' is not one of"):
+        Constraint("hinge", "r_palm", np.eye(3), np.zeros(3), None, np.eye(3), np.zeros(3))
