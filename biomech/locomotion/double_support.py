@@ -75,6 +75,8 @@ class ConstrainedSolver:
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """J_c (l, nv) of the loops at q (LOCAL axes of each constraint frame)."""
         pin.computeJointJacobians(self.pmodel, self.data, q)
+        for c, cd in zip(self.cmodels, self.cdatas):  # contact placements at q (else stale)
+            c.calc(self.pmodel, self.data, cd)
         return pin.getConstraintsJacobian(self.pmodel, self.data, self.cmodels, self.cdatas)
 
     def solve(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
