@@ -22,7 +22,9 @@ kinetic energy lost is reported. Releasing a closure (take-off, toe-off) keeps v
 
 Control (a simulation needs some): joint torques tau = tau_g(q) + K_p (q_ref - q) + K_d
 (v_ref - v), with tau_g the torques that hold the current posture statically on the current
-closures (minimum-norm multipliers of the six base rows of eq. 17) and gains per phase
+closures (weighted minimum-norm multipliers of the six base rows of eq. 17, the left foot's
+rows weighted up through double support so that its load moves onto the right foot before
+take-off) and gains per phase
 K_p = omega^2 m_i, K_d = 2 zeta omega m_i from each joint's effective inertia m_i = 1 /
 (P M^-1)_ii under the closures (P the constrained projector), omega = 25 rad/s, zeta = 1. The
 references are smooth joint-space ramps (double support: the weight-shift pelvis motion mapped
@@ -57,6 +59,8 @@ PHASES = (
 )
 OMEGA, ZETA = 20.0, 1.0
 BAUMGARTE = (100.0, 20.0)
+#: final weight of the left foot's multipliers before take-off (unloads it to ~1/LEFT_UNLOAD^2)
+LEFT_UNLOAD = 5.0
 
 
 @dataclass
@@ -81,13 +85,16 @@ class PhaseReport:
 
 @dataclass
 class StepResult:
-    """t (N,) s, q (N, nq), v (N, nv), tau (N, nv), energy (N,) J (kinetic + potential),
-    work (N,) J done by the joint torques from t = 0, phase index per sample (N,), reports."""
+    """t (N,) s, q (N, nq), v (N, nv), tau (N, nv), wrenches (N, 2, 6) ground wrenches on the
+    right and left foot (world axes, at the sole origins; a toe or heel force moved there; 0 when
+    the foot is off the ground), energy (N,) J (kinetic + potential), work (N,) J done by the
+    joint torques from t = 0, phase index per sample (N,), reports."""
 
     t: np.ndarray
     q: np.ndarray
     v: np.ndarray
     tau: np.ndarray
+    wrenches: np.ndarray
     energy: np.ndarray
     work: np.ndarray
     phase: np.ndarray
@@ -109,11 +116,15 @@ class _Controller:
         self.Kp, self.Kd = OMEGA**2 * m_eff, 2 * ZETA * OMEGA * m_eff
         self.d = d
 
-    def __call__(self, q, v, q_ref, v_ref):
+    def __call__(self, q, v, q_ref, v_ref, w_left=1.0):
+        """tau; the static multipliers minimise |W lambda| with the left foot's rows weighted by
+        w_left (> 1 moves the weight onto the right foot)."""
         pm, d = self.model.pin, self.d
         g = pin.computeGeneralizedGravity(pm, d, q)
         J = self.solver.jacobian(q)
-        lam = np.linalg.lstsq(J[:, :6].T, g[:6], rcond=None)[0]
+        w = np.concatenate([np.full(n, w_left if c.name.startswith("l_") else 1.0)
+                            for c, n in zip(self.solver.cmodels, self.solver.sizes)])  # fmt: skip
+        lam = np.linalg.lstsq(J[:, :6].T / w, g[:6], rcond=None)[0] / w
         tau = np.zeros(self.model.nv)
         e = pin.difference(pm, q, q_ref)[6:]
         tau[6:] = g[6:] - J[:, 6:].T @ lam + self.Kp * e + self.Kd * (v_ref[6:] - v[6:])
@@ -138,7 +149,8 @@ def simulate_step(model, dt: float = 1e-3, t_ds: float = 0.8, t_to: float = 0.25
     shift = M.Motion("shift", t_ds, lambda t: np.outer(np.array(M._smooth(t, t_ds)), [0.0, -0.10, 0.0]))
     kin = M.prescribe(model, shift, dt=dt)
     q, v = kin.q[0].copy(), kin.v[0].copy()
-    ts, Q, V, TAU, E, W, PH, reports = [], [], [], [], [], [], [], []
+    ts, Q, V, TAU, E, W, PH, WR, reports = [], [], [], [], [], [], [], [], []
+    soles = [pm.frames[model.frame_id(f)] for f in ("r_sole", "l_sole")]
     t, work, losses = 0.0, 0.0, 0.0
     E0 = _energy(model, d, q, v)
     heel, toe = model.frame_id("l_heel"), model.frame_id("l_toe")
@@ -162,8 +174,9 @@ def simulate_step(model, dt: float = 1e-3, t_ds: float = 0.8, t_to: float = 0.25
         t_end = t + duration
         while t < t_end - 1e-12:
             q_ref, v_ref = _reference(model, k, t - rep.t_start, q_start, kin, duration)
-            tau = ctrl(q, v, q_ref, v_ref)
-            a, _ = solver.solve(q, v, tau)
+            tau = ctrl(q, v, q_ref, v_ref, _left_weight(k, t - rep.t_start, duration))
+            a, lam = solver.solve(q, v, tau)
+            WR.append(_foot_wrenches(pm, solver, lam, soles))
             v = v + a * dt
             work += float(tau @ v) * dt
             q = pin.integrate(pm, q, v * dt)
@@ -183,7 +196,31 @@ def simulate_step(model, dt: float = 1e-3, t_ds: float = 0.8, t_to: float = 0.25
                 raise InfeasibleError(f"the left {which} did not reach the ground before t = {t:.3f} s ({name} phase)")
         rep.t_end = t
         reports.append(rep)
-    return StepResult(np.array(ts), np.array(Q), np.array(V), np.array(TAU), np.array(E), np.array(W), np.array(PH), reports)
+    return StepResult(np.array(ts), np.array(Q), np.array(V), np.array(TAU), np.array(WR), np.array(E),
+                      np.array(W), np.array(PH), reports)  # fmt: skip
+
+
+def _foot_wrenches(pm, solver, lam, soles):
+    """(2, 6) wrenches at the right and left sole origins from the loops' multipliers (world)."""
+    out = np.zeros((2, 6))
+    k = 0
+    for c, cd, n in zip(solver.cmodels, solver.cdatas, solver.sizes):
+        side = 0 if c.name.startswith("r_") else 1
+        sole = solver.data.oMi[soles[side].parentJoint] * soles[side].placement
+        r = cd.oMc1.translation - sole.translation
+        f = lam[k:k + 3]
+        out[side, :3] += f
+        out[side, 3:] += np.cross(r, f) + (lam[k + 3:k + 6] if n == 6 else 0.0)
+        k += n
+    return out
+
+
+def _left_weight(k, t, duration):
+    """Weight of the left foot's multipliers in the gravity compensation: rising from 1 to
+    LEFT_UNLOAD over double support (the load moves onto the right foot), kept in take-off."""
+    if k == 0:
+        return 1.0 + (LEFT_UNLOAD - 1.0) * M._smooth(t, duration)[0]
+    return LEFT_UNLOAD if k == 1 else 1.0
 
 
 #: joint-space reference moves per phase: (start, end (s into the phase), {joint: change (rad)})
