@@ -1,0 +1,92 @@
+"""Real-time factor of double-support forward simulation of the whole body at 1 kHz.
+
+The floating `body` (41 DOF) stands on both feet (two weld-6D closures); each 1 ms step solves
+the constrained dynamics (Pinocchio constraintDynamics, exact settings mu = 0) and integrates
+semi-implicitly on the configuration manifold. Three loops are timed side by side in one run:
+
+  bare     constraint dynamics + integration with constant torques (the static torques of the
+           initial posture): the cost of the closed-chain dynamics itself;
+  pd       the same with joint PD feedback about the initial posture computed each step (gains
+           of biomech.locomotion.phases), which keeps the body standing;
+  aba      the unconstrained free-fall (pinocchio.aba + integration), the floor for comparison.
+
+Real-time factor = simulated time / wall time; the goal is >= 30x at 1 kHz.
+Run: python bench/bench_stance.py [seconds]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import pinocchio as pin
+
+import biomech
+from biomech.locomotion.double_support import ConstrainedSolver, foot_loops
+from biomech.locomotion.motions import prescribe, squat
+from biomech.locomotion.phases import _Controller
+
+DT = 1e-3
+
+
+def main(sim_seconds: float = 2.0) -> None:
+    model = biomech.load("body", floating=True)
+    kin = prescribe(model, squat(), dt=0.5)
+    q0 = kin.q[0]
+    solver = ConstrainedSolver(model.pin, foot_loops(), q0, baumgarte=(100.0, 20.0))
+    pm = model.pin
+    d = pm.createData()
+    g = pin.computeGeneralizedGravity(pm, d, q0)
+    J = solver.jacobian(q0)
+    lam = np.linalg.lstsq(J[:, :6].T, g[:6], rcond=None)[0]
+    tau0 = np.zeros(model.nv)
+    tau0[6:] = g[6:] - J[:, 6:].T @ lam
+    ctrl = _Controller(model, solver, q0)  # gains from each joint's effective inertia, omega = 20/s
+    Kp, Kd = ctrl.Kp, ctrl.Kd
+    steps = int(round(sim_seconds / DT))
+    cd, cm, cdat, st = solver.data, solver.cmodels, solver.cdatas, solver.settings
+
+    def bare():
+        q, v = q0.copy(), np.zeros(model.nv)
+        for _ in range(steps):
+            a = pin.constraintDynamics(pm, cd, q, v, tau0, cm, cdat, st)
+            v += a * DT
+            q = pin.integrate(pm, q, v * DT)
+        return q
+
+    def pd():
+        q, v = q0.copy(), np.zeros(model.nv)
+        tau = tau0.copy()
+        for _ in range(steps):
+            tau[6:] = tau0[6:] + Kp * pin.difference(pm, q, q0)[6:] - Kd * v[6:]
+            a = pin.constraintDynamics(pm, cd, q, v, tau, cm, cdat, st)
+            v += a * DT
+            q = pin.integrate(pm, q, v * DT)
+        return q
+
+    def aba():
+        q, v = q0.copy(), np.zeros(model.nv)
+        for _ in range(steps):
+            a = pin.aba(pm, d, q, v, tau0)
+            v += a * DT
+            q = pin.integrate(pm, q, v * DT)
+        return q
+
+    print(f"double-support forward simulation of `body` ({model.nv} DOF, 2 x weld-6D), dt = {DT * 1e3:g} ms, {sim_seconds:g} s simulated")
+    results = {}
+    for name, fn in (("bare", bare), ("pd", pd), ("aba", aba)):
+        fn_best = np.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            q = fn()
+            fn_best = min(fn_best, time.perf_counter() - t0)
+        results[name] = fn_best
+        drift = np.max(np.abs(solver.residual(q))) if name != "aba" else float("nan")
+        print(f"  {name:5s} wall {fn_best:7.3f} s  {fn_best / steps * 1e6:7.1f} us/step  real-time factor {sim_seconds / fn_best:6.1f}x  (final closure residual {drift:.2e})")
+    print(f"  ratio constrained / unconstrained step: {results['bare'] / results['aba']:.2f}; goal 30x real time: "
+          f"{'met' if sim_seconds / results['bare'] >= 30 else 'NOT met'} (bare), {'met' if sim_seconds / results['pd'] >= 30 else 'NOT met'} (pd)")
+
+
+if __name__ == "__main__":
+    main(float(sys.argv[1]) if len(sys.argv) > 1 else 2.0)
