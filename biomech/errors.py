@@ -51,5 +51,9 @@ class InfeasibleError(BiomechError):
     """A physical outcome that makes the request impossible (a fall, a pulling foot, no gait)."""
 
 
+class MissingExtraError(BiomechError, ImportError):
+    """An optional dependency that is not installed; the message names the extra to install."""
+
+
 class SingularPostureError(InvalidInputError):
     """A posture where a Jacobian the request needs loses rank (a straight knee, a gimbal lock)."""

@@ -1,4 +1,5 @@
-"""Whole-body locomotion: loop closures, double support (eq. 16-18), gait phases."""
+"""Locomotion: gait phases, impacts and passive dynamic walking; loop closures and the
+double-support closed chain (eq. 16-18)."""
 
 from biomech.locomotion.double_support import double_support_dynamics
 
