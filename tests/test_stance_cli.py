@@ -23,7 +23,7 @@ def read_csv(path):
 
 def test_weight_shift_csv_and_figures(capsys, tmp_path):
     out = tmp_path / "ws"
-    code, text, _ = run(capsys, "stance", "weight_shift", "--out", str(out), "--dt", "0.1")
+    code, text, _ = run(capsys, "stance", "weight_shift", "--out", str(out), "--dt", "0.1", "--no-animation")
     assert code == 0 and str(out.resolve()) in text
     assert sorted(p.name for p in out.iterdir()) == ["cop.png", "ground_reactions.png", "stance.csv"]
     for png in ("cop.png", "ground_reactions.png"):
@@ -42,7 +42,7 @@ def test_weight_shift_csv_and_figures(capsys, tmp_path):
     assert np.isclose(np.mean(data[:, col["r_sole_fz [N]"]] + data[:, col["l_sole_fz [N]"]]), m.total_mass * 9.81, rtol=0.05)
     assert data[:, col["cop_y [m]"]].max() > 0.03 and data[:, col["cop_y [m]"]].min() < -0.03
     # a second run replaces the folder whole, leaving no temporary behind
-    code, _, _ = run(capsys, "stance", "weight_shift", "--out", str(out), "--dt", "0.08")
+    code, _, _ = run(capsys, "stance", "weight_shift", "--out", str(out), "--dt", "0.08", "--no-animation")
     assert code == 0 and read_csv(out / "stance.csv")[1].shape[0] == 51
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ws"]
 
@@ -58,3 +58,14 @@ def test_errors_exit_2_nothing_written(capsys, tmp_path, argv, match):
     code, _, err = run(capsys, *argv, "--out", str(tmp_path / "o"))
     assert code == 2 and re.match(match, err) and err.count("\n") == 1
     assert not any(tmp_path.iterdir())
+
+
+def test_animation_page(capsys, tmp_path):
+    """With the viz extra, stance.html is a self-contained page (meshcat inlined)."""
+    pytest.importorskip("meshcat")
+    out = tmp_path / "sts"
+    code, text, _ = run(capsys, "stance", "sit_to_stand", "--out", str(out), "--dt", "0.1")
+    assert code == 0 and "stance.html" in text
+    page = (out / "stance.html").read_text()
+    assert page.lstrip().lower().startswith("<!doctype html") or "<html" in page[:500].lower()
+    assert "cdn" not in page[:2000].lower() and len(page) > 100_000

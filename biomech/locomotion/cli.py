@@ -1,7 +1,9 @@
 """``biomech stance MOTION --out DIR``: a prescribed double-support motion (squat, weight_shift,
 sit_to_stand) by inverse dynamics and the foot-split QP, or one simulated ``step`` through the
 four gait phases; writes ``stance.csv`` (named columns, SI units) and PNG figures of the ground
-reactions and the centre-of-pressure paths, all at once (a temporary folder renamed into place)."""
+reactions and the centre-of-pressure paths, and ``stance.html`` (the motion with the ground
+reactions drawn at the centres of pressure and the centre of mass; biomech.viz, viz extra), all
+at once (a temporary folder renamed into place)."""
 
 from __future__ import annotations
 
@@ -23,6 +25,7 @@ def register(sub) -> None:
     p.add_argument("--dt", type=float, default=None, help="sample time, s (default 0.01; 0.001 for step)")
     p.add_argument("--mu", type=float, default=0.8, help="friction coefficient of the feet (default 0.8)")
     p.add_argument("--period", type=float, default=None, help="duration of the motion, s (default: the motion's)")
+    p.add_argument("--no-animation", action="store_true", help="skip stance.html (needs the viz extra, meshcat)")
     p.set_defaults(func=cmd_stance)
 
 
@@ -62,6 +65,8 @@ def cmd_stance(args: argparse.Namespace) -> int:
     try:
         _write_csv(tmp / "stance.csv", model, t, q, tau, W, com, cop, extra)
         _figures(tmp, model, t, W, cop, title)
+        if not args.no_animation:
+            _animation(tmp / "stance.html", model, t, q, W, cop, com)
         if out.exists():
             old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
             os.replace(out, old / "x")
@@ -72,8 +77,20 @@ def cmd_stance(args: argparse.Namespace) -> int:
     finally:
         if tmp.exists():
             shutil.rmtree(tmp)
-    print(f"wrote {out.resolve() / 'stance.csv'}, ground_reactions.png, cop.png ({len(t)} samples)")
+    html = "" if args.no_animation else ", stance.html"
+    print(f"wrote {out.resolve() / 'stance.csv'}, ground_reactions.png, cop.png{html} ({len(t)} samples)")
     return 0
+
+
+def _animation(path, model, t, q, W, cop, com):
+    """The motion with each foot's ground reaction drawn at its CoP and the centre of mass."""
+    from biomech.viz import animation_html
+
+    cop_feet = cop[0]
+    arrows = [[(cop_feet[k, i], W[k, i, :3]) for i in range(2) if np.all(np.isfinite(cop_feet[k, i]))]
+              for k in range(len(t))]  # fmt: skip
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.01
+    animation_html(model, q, dt, path, arrows=arrows, com=com, camera_direction=(1.0, -1.0, 0.4))
 
 
 def _cops(model, q, W):

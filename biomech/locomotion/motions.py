@@ -129,10 +129,21 @@ class Kinematics:
     oMsoles: tuple[pin.SE3, ...]
 
 
+ARM_JOINTS = ("shoulder_abduction", "shoulder_flexion", "shoulder_external_rotation", "elbow_flexion",
+              "elbow_supination", "wrist_flexion", "wrist_abduction")  # fmt: skip
+
+
 def reference_stance(model) -> np.ndarray:
-    """Both feet flat at z = 0 under the hips, knees slightly bent (pelvis KNEE_BEND_DROP lower
-    than straight-legged), upper body at the model's neutral configuration."""
+    """Straight-legged stance with both feet flat at z = 0 under the hips, spine and neck at 0,
+    arms hanging in the anatomical position (Phi = 0 of eq. 21); :func:`prescribe` then bends
+    the knees slightly (the pelvis KNEE_BEND_DROP lower)."""
+    from biomech.anatomy import phi_to_q
+
     q = model.neutral()
+    arm = phi_to_q(np.zeros(7))
+    for side in ("r", "l"):
+        for name, value in zip(ARM_JOINTS, arm):
+            q[model.joint_index(f"{side}_{name}")] = value
     pin.framesForwardKinematics(model.pin, model.data, q)
     q[2] = -model.data.oMf[model.frame_id(FEET[0])].translation[2]
     return q
