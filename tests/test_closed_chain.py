@@ -11,7 +11,9 @@ from biomech.covariant import Chain
 from biomech.covariant.closed import ClosedChain, Constraint
 from biomech.errors import InvalidInputError
 from biomech.locomotion import loops as L
-from biomech.locomotion.double_support import ConstrainedSolver
+from biomech.locomotion.double_support import ConstrainedSolver, foot_loops
+from biomech.locomotion.euler_base import euler_base_urdf
+from biomech.locomotion.motions import reference_stance
 from tests.tolerances import CONSTRAINED_REL, DYNAMICS_ABS, assert_close
 
 
@@ -78,11 +80,11 @@ def test_redundant_closures_rank_and_minimum_norm(rng):
     rank, the accelerations equal those of the weld alone and of Pinocchio (mu > 0), the
     resultant wrench is unique and the multiplier is the minimum-norm one."""
     m = biomech.load("body", floating=True)
-    from biomech.locomotion.euler_base import euler_base_urdf
 
     urdf = euler_base_urdf(m.urdf_path.read_text())
     ch = Chain.from_urdf_string(urdf)
-    q = 0.2 * rng.normal(size=ch.n)
+    q = 0.1 * rng.normal(size=ch.n)
+    q[6:] += reference_stance(m)[7:]  # arms hanging, away from their gimbal locks
     q[2] += 0.9
     lf = L.model_loops(m)
     red = lf.select(["r_foot", "r_heel", "r_toe"])
@@ -101,6 +103,27 @@ def test_redundant_closures_rank_and_minimum_norm(rng):
     solver = ConstrainedSolver(pm, red, q, mu=1e-8, max_iter=200)
     a, _ = solver.solve(q, v, tau)
     assert_close(res.qdd, a, CONSTRAINED_REL, "qdd engine vs Pinocchio (proximal, redundant)")
+
+
+def test_standing_with_both_hands_on_a_bar(rng):
+    """Both closed chains at once on the floating body (six-joint base): two feet welded and
+    the bar between the hands, l = 18 equations of rank 18; engine vs Pinocchio."""
+    m = biomech.load("body", floating=True)
+    urdf = euler_base_urdf(m.urdf_path.read_text())
+    ch, pm = Chain.from_urdf_string(urdf), pin.buildModelFromXML(urdf)
+    loops = foot_loops() + L.model_loops(m).select("bar")
+    for _ in range(2):
+        q = 0.15 * rng.normal(size=ch.n)
+        q[6:] += reference_stance(m)[7:]
+        q[2] += 0.9
+        cc = ClosedChain(ch, L.engine_constraints(ch, loops, q))
+        v, tau = consistent_state(cc, q, rng)
+        tau[:6] = 0.0
+        res = cc.forward_dynamics(q, v, tau)
+        a, lam = ConstrainedSolver(pm, loops, q).solve(q, v, tau)
+        assert (res.rank, cc.l) == (18, 18)
+        assert_close(res.qdd, a, CONSTRAINED_REL, "qdd")
+        assert_close(res.lam, lam, CONSTRAINED_REL, "feet and bar wrenches")
 
 
 def test_bad_constraint_type():

@@ -13,9 +13,21 @@ from biomech.locomotion import double_support_dynamics
 from biomech.locomotion import loops as L
 from biomech.locomotion.double_support import FEET, ConstrainedSolver, foot_loops
 from biomech.locomotion.euler_base import euler_base_urdf, free_flyer_state
+from biomech.locomotion.motions import reference_stance
 from tests.tolerances import CONSTRAINED_REL, assert_close
 
 G = np.array([0.0, 0.0, -9.81])
+
+
+def _stance():
+    m = biomech.load("body", floating=True)
+    q = reference_stance(m)
+    for side in ("r", "l"):
+        q[m.joint_index(f"{side}_knee_flexion")] = 0.4
+    return q
+
+
+STANCE = _stance()
 
 
 @pytest.fixture(scope="module")
@@ -26,9 +38,12 @@ def setup():
 
 
 def euler_state(ch, rng):
-    """A standing-like Euler-base state: base near the standing height, joints perturbed, a
-    velocity that keeps both feet still (eq. 18), joint torques (base unactuated)."""
+    """A standing-like Euler-base state: base near the standing height, joints perturbed by
+    0.15 rad about the reference stance (knees bent, arms hanging: away from the arms' gimbal
+    locks, where the metric's condition number reaches 1e9 and any two solvers differ by
+    cond x eps), a velocity that keeps both feet still (eq. 18), joint torques (base unactuated)."""
     q = 0.15 * rng.normal(size=ch.n)
+    q[6:] += STANCE[7:]
     q[2] += 0.9
     cc = ClosedChain(ch, L.engine_constraints(ch, foot_loops(), q))
     b = cc.b(q)
