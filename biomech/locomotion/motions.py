@@ -18,7 +18,7 @@ UnreachableError; joint limits are checked (JointLimitError), each with the time
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -59,7 +59,7 @@ class Motion:
     T: float
     pelvis: Callable
     pitch: Callable = lambda t: (0.0, 0.0, 0.0)
-    upper: Callable = field(default=lambda t: {})
+    upper: Callable = lambda t: {}
 
 
 def squat(depth: float = 0.10, period: float = 3.0) -> Motion:
@@ -92,9 +92,8 @@ def sit_to_stand(seat_drop: float = 0.20, duration: float = 2.0) -> Motion:
     0.9 rad at the pelvis and 0.4 rad at the lumbar spine) to upright stance in ``duration`` s;
     the chair is left at seat-off, so all the weight is on the feet from t = 0."""
     def pelvis(t):
-        s = 1.0 - np.array(_smooth(t, duration)) * np.array([1.0, 1.0, 1.0])
-        s[1:] = -np.array(_smooth(t, duration))[1:]
-        return np.outer(s, [-1.4 * seat_drop, 0.0, -seat_drop])
+        s, sd, sdd = _smooth(t, duration)
+        return np.outer([1.0 - s, -sd, -sdd], [-1.4 * seat_drop, 0.0, -seat_drop])
 
     def pitch(t):
         s, sd, sdd = _smooth(t, duration)
