@@ -9,7 +9,7 @@ import pytest
 import biomech
 from biomech.covariant import Chain
 from biomech.covariant.closed import ClosedChain, Constraint
-from biomech.errors import InvalidInputError
+from biomech.errors import InvalidInputError, SingularPostureError
 from biomech.locomotion import loops as L
 from biomech.locomotion.double_support import ConstrainedSolver, foot_loops
 from biomech.locomotion.euler_base import euler_base_urdf
@@ -124,6 +124,18 @@ def test_standing_with_both_hands_on_a_bar(rng):
         assert (res.rank, cc.l) == (18, 18)
         assert_close(res.qdd, a, CONSTRAINED_REL, "qdd")
         assert_close(res.lam, lam, CONSTRAINED_REL, "feet and bar wrenches")
+
+
+def test_gimbal_lock_of_the_six_joint_base_is_reported():
+    """At base pitch pi/2 the yaw and roll axes coincide: the metric is singular."""
+    m = biomech.load("body", floating=True)
+    ch = Chain.from_urdf_string(euler_base_urdf(m.urdf_path.read_text()))
+    q = np.zeros(ch.n)
+    q[6:] = reference_stance(m)[7:]
+    q[4] = np.pi / 2
+    cc = ClosedChain(ch, L.engine_constraints(ch, foot_loops(), q))
+    with pytest.raises(SingularPostureError, match="metric a_ab .* is singular .* gimbal lock"):
+        cc.forward_dynamics(q, np.zeros(ch.n), np.zeros(ch.n))
 
 
 def test_bad_constraint_type():

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from biomech.covariant.chain import Chain
-from biomech.errors import InfeasibleError, InvalidInputError
+from biomech.errors import InfeasibleError, InvalidInputError, SingularPostureError
 
 #: constraint types and their number of scalar equations
 KINDS = {"point-3D": 3, "weld-6D": 6}
@@ -139,11 +139,20 @@ class ClosedChain:
         """qdd and lambda of eq. (17)-(18) by the KKT system in the module docstring.
 
         Q: generalized applied forces (n,) (joint torques, N m or N); gravity is the chain's.
-        Raises InfeasibleError when the dropped (redundant) combinations of the acceleration
-        constraint are violated (inconsistent closures)."""
+        Raises SingularPostureError when the metric a_ab is singular (e.g. a six-joint floating
+        base at pitch +-pi/2, where two of its axes coincide), InfeasibleError when the dropped
+        (redundant) combinations of the acceleration constraint are violated."""
         ch = self.chain
         q, qd, Q = ch._vec(q, "q"), ch._vec(qd, "qd"), ch._vec(Q, "Q")
         a = ch.metric(q)
+        w = np.linalg.eigvalsh(a)
+        if w[0] <= 1e-12 * w[-1]:
+            k = int(np.argmax(np.abs(np.linalg.eigh(a)[1][:, 0])))
+            raise SingularPostureError(
+                f"the metric a_ab (eq. 10) is singular at this configuration (smallest/largest "
+                f"eigenvalue {w[0] / w[-1]:.1e}; the null direction involves joint "
+                f"{ch.joint_names[k]!r}): two joint axes coincide (a gimbal lock)"
+            )
         h = ch.inverse_dynamics(q, qd, np.zeros_like(qd))  # Gamma qd qd + g
         b, A = self.b(q), self.A(q, qd)
         n, l = ch.n, b.shape[0]
