@@ -5,7 +5,8 @@ the constrained dynamics (Pinocchio constraintDynamics, exact settings mu = 0) a
 semi-implicitly on the configuration manifold. Three loops are timed side by side in one run:
 
   bare     constraint dynamics + integration with constant torques (the static torques of the
-           initial posture): the cost of the closed-chain dynamics itself;
+           initial posture, an unstable equilibrium: the body sags and the closure drifts by
+           millimetres): the cost of the closed-chain dynamics alone;
   pd       the same with joint PD feedback about the initial posture computed each step (gains
            of biomech.locomotion.phases), which keeps the body standing;
   aba      the unconstrained free-fall (pinocchio.aba + integration), the floor for comparison.
@@ -57,9 +58,13 @@ def main(sim_seconds: float = 2.0) -> None:
 
     def pd():
         q, v = q0.copy(), np.zeros(model.nv)
-        tau = tau0.copy()
-        for _ in range(steps):
-            tau[6:] = tau0[6:] + Kp * pin.difference(pm, q, q0)[6:] - Kd * v[6:]
+        tau, e = tau0.copy(), np.empty(model.nv - 6)
+        qj0, tauj0, vj, tauj = q0[7:], tau0[6:], v[6:], tau[6:]
+        for _ in range(steps):  # joint coordinates are plain angles: q - q0 is the difference
+            np.subtract(qj0, q[7:], out=e)
+            np.multiply(Kp, e, out=tauj)
+            tauj += tauj0
+            tauj -= Kd * vj
             a = pin.constraintDynamics(pm, cd, q, v, tau, cm, cdat, st)
             v += a * DT
             q = pin.integrate(pm, q, v * DT)
