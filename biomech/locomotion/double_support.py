@@ -61,12 +61,16 @@ class ConstrainedSolver:
                  max_iter: int = 1, baumgarte: tuple[float, float] = (0.0, 0.0)):
         self.pmodel = pmodel
         self.loops = list(loops)
-        self.cmodels = pinocchio_constraints(pmodel, self.loops, q0)
-        for c in self.cmodels:
+        # Pinocchio's own vectors: a Python list is converted (copied) on every call, which
+        # costs more than the dynamics (about 90 us against 30 us for the 41-DOF body)
+        self.cmodels = pin.StdVec_RigidConstraintModel()
+        self.cdatas = pin.StdVec_RigidConstraintData()
+        for c in pinocchio_constraints(pmodel, self.loops, q0):
             gains = c.m_baumgarte_parameters
             gains.Kp, gains.Kd = baumgarte
             c.m_baumgarte_parameters = gains
-        self.cdatas = [c.createData() for c in self.cmodels]
+            self.cmodels.append(c)
+            self.cdatas.append(c.createData())
         self.data = pmodel.createData()
         self.settings = pin.ProximalSettings(1e-12, mu, max_iter)
         self.sizes = [c.residualSize() for c in self.cmodels]
