@@ -2,14 +2,13 @@
 
 The floating `body` (41 DOF) stands on both feet (two weld-6D closures); each 1 ms step solves
 the constrained dynamics (Pinocchio constraintDynamics, exact settings mu = 0) and integrates
-semi-implicitly on the configuration manifold. Three loops are timed side by side in one run:
+semi-implicitly on the configuration manifold. Three loops are timed side by side in one run (best of five):
 
-  bare     constraint dynamics + integration with constant torques (the static torques of the
-           initial posture, an unstable equilibrium: the body sags and the closure drifts by
-           millimetres): the cost of the closed-chain dynamics alone;
-  pd       the same with joint PD feedback about the initial posture computed each step (gains
-           of biomech.locomotion.phases), which keeps the body standing;
-  aba      the unconstrained free-fall (pinocchio.aba + integration), the floor for comparison.
+  pd    the simulation: static torques of the initial posture plus joint PD feedback (gains of
+        biomech.locomotion.phases), constraint dynamics, semi-implicit integration; the body
+        keeps standing and the closure residual is reported;
+  dyn   constraintDynamics alone at the standing state: the bound set by the closed-chain solve;
+  aba   the unconstrained free fall (pinocchio.aba + integration), the floor for comparison.
 
 Real-time factor = simulated time / wall time; the goal is >= 30x at 1 kHz.
 Run: python bench/bench_stance.py [seconds]
@@ -31,7 +30,7 @@ from biomech.locomotion.phases import _Controller
 DT = 1e-3
 
 
-def main(sim_seconds: float = 2.0) -> None:
+def main(sim_seconds: float = 1.0) -> None:
     model = biomech.load("body", floating=True)
     kin = prescribe(model, squat(), dt=0.5)
     q0 = kin.q[0]
@@ -48,12 +47,10 @@ def main(sim_seconds: float = 2.0) -> None:
     steps = int(round(sim_seconds / DT))
     cd, cm, cdat, st = solver.data, solver.cmodels, solver.cdatas, solver.settings
 
-    def bare():
+    def dynamics_only():
         q, v = q0.copy(), np.zeros(model.nv)
         for _ in range(steps):
-            a = pin.constraintDynamics(pm, cd, q, v, tau0, cm, cdat, st)
-            v += a * DT
-            q = pin.integrate(pm, q, v * DT)
+            pin.constraintDynamics(pm, cd, q, v, tau0, cm, cdat, st)
         return q
 
     def pd():
@@ -80,18 +77,19 @@ def main(sim_seconds: float = 2.0) -> None:
 
     print(f"double-support forward simulation of `body` ({model.nv} DOF, 2 x weld-6D), dt = {DT * 1e3:g} ms, {sim_seconds:g} s simulated")
     results = {}
-    for name, fn in (("bare", bare), ("pd", pd), ("aba", aba)):
+    for name, fn in (("pd", pd), ("dyn", dynamics_only), ("aba", aba)):
         fn_best = np.inf
-        for _ in range(3):
+        for _ in range(5):
             t0 = time.perf_counter()
             q = fn()
             fn_best = min(fn_best, time.perf_counter() - t0)
         results[name] = fn_best
-        drift = np.max(np.abs(solver.residual(q))) if name != "aba" else float("nan")
-        print(f"  {name:5s} wall {fn_best:7.3f} s  {fn_best / steps * 1e6:7.1f} us/step  real-time factor {sim_seconds / fn_best:6.1f}x  (final closure residual {drift:.2e})")
-    print(f"  ratio constrained / unconstrained step: {results['bare'] / results['aba']:.2f}; goal 30x real time: "
-          f"{'met' if sim_seconds / results['bare'] >= 30 else 'NOT met'} (bare), {'met' if sim_seconds / results['pd'] >= 30 else 'NOT met'} (pd)")
+        drift = f"  (final closure residual {np.max(np.abs(solver.residual(q))):.1e})" if name == "pd" else ""
+        print(f"  {name:4s} wall {fn_best:7.3f} s  {fn_best / steps * 1e6:7.1f} us/step  real-time factor {sim_seconds / fn_best:6.1f}x{drift}")
+    rtf = sim_seconds / results["pd"]
+    print(f"  constrained / unconstrained (aba) step: {results['pd'] / results['aba']:.2f}; "
+          f"goal 30x real time at 1 kHz: {'met' if rtf >= 30 else 'NOT met'} ({rtf:.1f}x)")
 
 
 if __name__ == "__main__":
-    main(float(sys.argv[1]) if len(sys.argv) > 1 else 2.0)
+    main(float(sys.argv[1]) if len(sys.argv) > 1 else 1.0)
