@@ -46,6 +46,7 @@ def test_heel_strike_by_impulse_dynamics(body, step):
         assert_close(vp, sol[:n], CONSTRAINED_REL, f"v+ at {rep.name}")
         assert np.max(np.abs(J @ vp)) < DYNAMICS_ABS
         assert rep.impact_energy_loss > 0
+        assert 0 <= rep.contact_depth < 1e-3  # detected within one 1 ms step of touching
         if point:
             pin.forwardKinematics(body.pin, body.data, q, vm)
             vz = pin.getFrameVelocity(body.pin, body.data, body.frame_id(point), pin.ReferenceFrame.LOCAL_WORLD_ALIGNED).linear[2]

@@ -66,7 +66,10 @@ LEFT_UNLOAD = 5.0
 @dataclass
 class PhaseReport:
     """What happened in one phase: times (s), closures, independent coordinates (nv - rank),
-    largest constraint residual (m / rad), energy balance residual (J), impact at its start."""
+    largest constraint residual (m / rad), energy balance residual (J), and for an impact at
+    its start: kinetic energy lost (J), largest constraint velocity after it (m/s, rad/s), the
+    impulse (N s, LOCAL axes of each closure), how far the touching point had gone below the
+    ground when the event was detected (m, at most one step of its descent), the state."""
 
     name: str
     loops: list[str]
@@ -78,6 +81,7 @@ class PhaseReport:
     impact_energy_loss: float = 0.0
     impact_velocity_after: float = 0.0
     impulse: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    contact_depth: float = 0.0
     q_switch: np.ndarray = field(default_factory=lambda: np.zeros(0))
     v_before: np.ndarray = field(default_factory=lambda: np.zeros(0))
     v_after: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -166,6 +170,8 @@ def simulate_step(model, dt: float = 1e-3, t_ds: float = 0.8, t_to: float = 0.25
             rep.impulse = solver.data.impulse_c.copy()
             rep.impact_energy_loss = T0 - pin.computeKineticEnergy(pm, d, q, v)
             rep.impact_velocity_after = float(np.max(np.abs(solver.jacobian(q) @ v)))
+            pin.framesForwardKinematics(pm, d, q)
+            rep.contact_depth = -float(d.oMf[heel if name == "landing" else toe].translation[2])
             losses += rep.impact_energy_loss
         rep.v_after = v.copy()
         ctrl = _Controller(model, solver, q)
