@@ -72,3 +72,21 @@ def test_energy_balance_is_first_order_in_dt(body, step):
     r2 = simulate_step(body, dt=5e-4, n_phases=2)
     e1, e2 = step.reports[1].energy_balance, r2.reports[1].energy_balance
     assert 1.6 < e1 / e2 < 2.5
+
+
+def test_the_step_is_physical(body, step):
+    """The closures are bilateral, so nothing forces this: the feet push on the ground (the
+    toe lets go within one step of its force crossing zero), the single-support CoP stays in the
+    right sole, and the left foot lands ahead of where it was."""
+    from biomech.locomotion.inverse import sole_rectangle
+
+    mg = body.total_mass * 9.81
+    assert step.wrenches[:, :, 2].min() > -0.005 * mg
+    ss = step.phase == 2
+    W = step.wrenches[ss, 0]
+    r = sole_rectangle(body, "r_sole")
+    x, y = -W[:, 4] / W[:, 2], W[:, 3] / W[:, 2]
+    assert r.x_min < x.min() and x.max() < r.x_max and r.y_min < y.min() and y.max() < r.y_max
+    p0 = biomech.dynamics.frame_placement(body, step.q[0], "l_sole").translation
+    p1 = biomech.dynamics.frame_placement(body, step.q[-1], "l_sole").translation
+    assert p1[0] - p0[0] > 0.2 and abs(p1[2] - p0[2]) < 1e-3

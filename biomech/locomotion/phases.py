@@ -9,7 +9,7 @@ The phases (left foot stepping, right foot standing), their loop closures (sidec
 phase              closures (l equations)     ends
 =================  =========================  =========================================
 double support     r_foot, l_foot (12)        at T_DS: the weight is over the right foot
-take-off           r_foot, l_toe (9)          at T_TO: the left heel has risen; the toe lets go
+take-off           r_foot, l_toe (9)          the toe's normal force reaches 0 (it would pull) or T_TO
 single support     r_foot (6)                 event: the left heel reaches the ground z = 0
 landing            r_foot, l_heel (9)         event: the left toe reaches the ground
 double support     r_foot, l_foot (12)        end of the simulation
@@ -25,14 +25,15 @@ Control (a simulation needs some): joint torques tau = tau_g(q) + K_p (q_ref - q
 closures (weighted minimum-norm multipliers of the six base rows of eq. 17, the left foot's
 rows weighted up through double support so that its load moves onto the right foot before
 take-off) and gains per phase
-K_p = omega^2 m_i, K_d = 2 zeta omega m_i from each joint's effective inertia m_i = 1 /
-(P M^-1)_ii under the closures (P the constrained projector), omega = 25 rad/s, zeta = 1. The
+K_p = max(omega^2 m_i, KP_MIN), K_d = 2 zeta sqrt(K_p m_i) from each joint's effective inertia
+m_i = 1 / (P M^-1)_ii under the closures (P the constrained projector), omega = 20 rad/s,
+zeta = 1. The
 references are smooth joint-space ramps (double support: the weight-shift pelvis motion mapped
 to the legs by :func:`biomech.locomotion.motions.prescribe`).
 
 Integration: semi-implicit Euler at dt (1 ms), v += a dt, q = q (+) v dt on the configuration
 manifold, a from constrained dynamics (:class:`~biomech.locomotion.double_support.ConstrainedSolver`)
-with Baumgarte drift correction (Kp = 100 s^-2, Kd = 20 s^-1). Reported per phase: the largest
+with Baumgarte drift correction (Kp = 400 s^-2, Kd = 40 s^-1: critically damped at 20 rad/s). Reported per phase: the largest
 constraint residual |Phi| (eq. 16, m and rad), the energy balance E(t) - E(0) - W_actuators -
 (impact losses), and the number of independent coordinates.
 """
@@ -58,7 +59,10 @@ PHASES = (
     ("double support (after)", "double_support"),
 )
 OMEGA, ZETA = 20.0, 1.0
-BAUMGARTE = (100.0, 20.0)
+#: stiffness floor (N m/rad): a foot turning about its heel or toe has a tiny effective inertia
+#: but must still move against the body's weight
+KP_MIN = 50.0
+BAUMGARTE = (400.0, 40.0)
 #: final weight of the left foot's multipliers before take-off (unloads it to ~1/LEFT_UNLOAD^2)
 LEFT_UNLOAD = 5.0
 
@@ -117,7 +121,8 @@ class _Controller:
         Minv = np.linalg.inv(Mm)
         P = Minv - Minv @ J.T @ np.linalg.pinv(J @ Minv @ J.T) @ J @ Minv
         m_eff = 1.0 / np.maximum(np.diag(P)[6:], 1e-12)
-        self.Kp, self.Kd = OMEGA**2 * m_eff, 2 * ZETA * OMEGA * m_eff
+        self.Kp = np.maximum(OMEGA**2 * m_eff, KP_MIN)
+        self.Kd = 2 * ZETA * np.sqrt(self.Kp * m_eff)
         self.d = d
 
     def __call__(self, q, v, q_ref, v_ref, w_left=1.0):
@@ -140,17 +145,19 @@ def _energy(model, d, q, v):
 
 
 def simulate_step(model, dt: float = 1e-3, t_ds: float = 0.8, t_to: float = 0.25,
-                  t_max: float = 3.0, n_phases: int = len(PHASES)) -> StepResult:
+                  t_max: float = 3.0, n_phases: int = len(PHASES), lateral_shift: float = 0.15) -> StepResult:
     """Simulate one left step of a floating ``body`` through the four phases (module docstring),
     or through the first ``n_phases`` of them; t_ds, t_to: durations (s) of double support and
-    take-off; t_max: the longest single-support or landing phase (s).
+    take-off; t_max: the longest single-support or landing phase (s); lateral_shift: how far (m)
+    the pelvis moves towards the right foot in double support.
 
     Raises InfeasibleError when the heel or the toe never reaches the ground before ``t_max``."""
     lf = model_loops(model)
     pm = model.pin
     d = pm.createData()
-    # phase 1 reference: the weight moves over the right foot (pelvis 0.10 m to the right)
-    shift = M.Motion("shift", t_ds, lambda t: np.outer(np.array(M._smooth(t, t_ds)), [0.0, -0.10, 0.0]))
+    # phase 1 reference: the weight moves over the right foot (the pelvis also 4 cm lower, so
+    # that the left leg still reaches its foot)
+    shift = M.Motion("shift", t_ds, lambda t: np.outer(np.array(M._smooth(t, t_ds)), [0.0, -lateral_shift, -0.04]))
     kin = M.prescribe(model, shift, dt=dt)
     q, v = kin.q[0].copy(), kin.v[0].copy()
     ts, Q, V, TAU, E, W, PH, WR, reports = [], [], [], [], [], [], [], [], []
@@ -192,6 +199,8 @@ def simulate_step(model, dt: float = 1e-3, t_ds: float = 0.8, t_to: float = 0.25
             E.append(_energy(model, d, q, v)), W.append(work), PH.append(k)
             rep.energy_balance = E[-1] - E0 - work + losses
             pin.framesForwardKinematics(pm, d, q)
+            if k == 1 and WR[-1][1, 2] < 0.0:  # the toe would pull: it lets go
+                break
             if k == 2 and d.oMf[heel].translation[2] <= 0.0:
                 break
             if k == 3 and d.oMf[toe].translation[2] <= 0.0:
@@ -235,7 +244,7 @@ SCHEDULE = {
     2: [(0.0, 0.2, {"l_hip_flexion": 0.15, "l_ankle_dorsiflexion": 0.15}),
         (0.2, 0.5, {"l_hip_flexion": -0.35, "l_knee_flexion": -0.50, "l_ankle_dorsiflexion": -0.10,
                     "r_knee_flexion": 0.25, "r_hip_flexion": 0.125, "r_ankle_dorsiflexion": 0.125})],
-    3: [(0.0, 0.2, {"l_ankle_dorsiflexion": -0.55})],
+    3: [(0.0, 0.2, {"l_ankle_dorsiflexion": -0.80})],
 }
 
 
