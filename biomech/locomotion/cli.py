@@ -94,13 +94,14 @@ def _animation(path, model, t, q, W, cop, com):
 
 
 def _cops(model, q, W):
-    """Per-foot and net CoP (world) for wrenches at the sole origins; NaN for unloaded feet."""
+    """Per-foot and net CoP (world) for wrenches at the sole origins; NaN for a foot carrying
+    less than 2 % of the body weight (its CoP is then ill-defined: a moment over a vanishing force)."""
     from biomech.dynamics import frame_placement
     from biomech.locomotion.inverse import cop_of
 
     p = np.array([[frame_placement(model, qi, f).translation for f in ("r_sole", "l_sole")] for qi in q])
     cop = np.full(p.shape, np.nan)
-    loaded = W[..., 2] > 1.0
+    loaded = W[..., 2] > 0.02 * model.total_mass * 9.81
     cop[loaded] = cop_of(p[loaded], W[loaded])
     F, Mo = W[:, :, :3].sum(1), (W[:, :, 3:] + np.cross(p, W[:, :, :3])).sum(1)
     return cop, cop_of(np.zeros((len(q), 3)), np.concatenate([F, Mo], axis=1))

@@ -77,7 +77,8 @@ class StanceResult:
     q (N, nq), v, a (N, nv); tau (N, nv) joint torques (N m; the six base entries are 0);
     wrenches (N, 2, 6) ground wrenches (world axes, at the sole origins, N and N m);
     com (N, 3) m; cop (N, 2, 3) each foot's centre of pressure (world, m; NaN where the foot
-    carries no load); cop_net (N, 3) the net CoP of both feet; feet: the sole frame names."""
+    carries less than 1e-6 of the body weight); cop_net (N, 3) the net CoP of both feet; feet:
+    the sole frame names."""
 
     t: np.ndarray
     q: np.ndarray
