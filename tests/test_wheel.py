@@ -23,6 +23,7 @@ def test_models_load_from_an_installed_wheel(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     for name in biomech.models.names():
         assert f"biomech/_urdf/{name}.urdf" in names
+    assert "biomech/_urdf/body.loops.toml" in names  # the loop closures travel with the URDF
     site = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site), str(wheel)],
                    check=True, capture_output=True)  # fmt: skip
