@@ -20,22 +20,22 @@ the toe's touch-down the new closure is imposed by an impact (Pinocchio ``impuls
 restitution 0): M (v+ - v-) = J_c^T Lambda, J_c v+ = 0 — a velocity jump, no penetration, the
 kinetic energy lost is reported. Releasing a closure (take-off, toe-off) keeps v.
 
-Control (a simulation needs some): joint torques tau = tau_g(q) + K_p (q_ref - q) + K_d
-(v_ref - v), with tau_g the torques that hold the current posture statically on the current
-closures (weighted minimum-norm multipliers of the six base rows of eq. 17, the left foot's
-rows weighted up through double support so that its load moves onto the right foot before
-take-off) and gains per phase
-K_p = max(omega^2 m_i, KP_MIN), K_d = 2 zeta sqrt(K_p m_i) from each joint's effective inertia
-m_i = 1 / (P M^-1)_ii under the closures (P the constrained projector), omega = 20 rad/s,
-zeta = 1. The
-references are smooth joint-space ramps (double support: the weight-shift pelvis motion mapped
-to the legs by :func:`biomech.locomotion.motions.prescribe`).
+Control (a simulation needs some; this is no gait controller): joint torques
+tau = tau_g(q) + K_p (q_ref - q) + K_d (v_ref - v), with tau_g the torques that hold the current
+posture statically on the current closures (weighted minimum-norm multipliers of the six base
+rows of eq. 17; the left foot's rows are weighted up through double support and take-off so
+that its load moves onto the right foot) and per-phase gains K_p = max(omega^2 m_i, KP_MIN),
+K_d = 2 zeta sqrt(K_p m_i) from each joint's effective inertia m_i = 1 / (P M^-1)_ii under the
+closures (P the constrained projector), omega = 20 rad/s, zeta = 1. The references are smooth
+joint-space ramps (SCHEDULE; in double support the weight-shift pelvis motion mapped to the
+legs by :func:`biomech.locomotion.motions.prescribe`).
 
 Integration: semi-implicit Euler at dt (1 ms), v += a dt, q = q (+) v dt on the configuration
-manifold, a from constrained dynamics (:class:`~biomech.locomotion.double_support.ConstrainedSolver`)
-with Baumgarte drift correction (Kp = 400 s^-2, Kd = 40 s^-1: critically damped at 20 rad/s). Reported per phase: the largest
-constraint residual |Phi| (eq. 16, m and rad), the energy balance E(t) - E(0) - W_actuators -
-(impact losses), and the number of independent coordinates.
+manifold, a from the constrained dynamics
+(:class:`~biomech.locomotion.double_support.ConstrainedSolver`) with Baumgarte drift correction
+(Kp = 400 s^-2, Kd = 40 s^-1: critically damped at 20 rad/s). Reported per phase: the largest
+constraint residual |Phi| (eq. 16, m and rad), the energy balance E(t) - E(0) - W_actuators +
+(impact losses) (J), and the number of independent coordinates.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ from biomech.locomotion import motions as M
 from biomech.locomotion.double_support import ConstrainedSolver
 from biomech.locomotion.loops import model_loops
 
-#: phase names, loop sets of body.loops.toml, nominal durations (s)
+#: phase names and their loop sets in body.loops.toml
 PHASES = (
     ("double support", "double_support"),
     ("take-off", "take_off_left"),
