@@ -142,27 +142,33 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
     qd = np.empty((N, n))
     Q = np.empty((N, n))
     Q_r = np.empty((N, n))
+    qdd = np.empty((N, n))     # ABA(q_k, qd_k, Q_k): the first RK4 stage
     qdd_r_opt = np.full((N, n - N_B), np.nan)
     pen = np.empty((N, 2))
     q[0], qd[0] = plan.q0, 0.0
     limit_steps = 0
-    # feed-forward held over [t_k, t_k + h): the mean prescribed acceleration on the step
+    # feed-forward held over [t_k, t_k + h): the mean prescribed acceleration on the step;
+    # the known parts of rdd_cmd = rdd_ff + K_d (rd_ref - rd) + K_p (r_ref - r) and of a_b,
+    # qdd_r0 are summed once, outside the loop
     rdd_ff = np.vstack([np.diff(plan.rd_ref, axis=0) / h, plan.rdd_ref[-1:]])
     qdd_ff = np.vstack([np.diff(plan.qd_bs, axis=0) / h, plan.qdd_bs[-1:]])
+    c_pen = rdd_ff + kd * plan.rd_ref + kp * plan.r_ref
+    c_b = qdd_ff + kdb * plan.qd_bs + kpb * plan.q_bs
+    c_self = kps * plan.q0[N_B:]
+    self_motion = method == "dp" and bool(kps or kds)
+    Q_b = plan.Q_b
     for k in range(N):
         qk, vk = q[k], qd[k]
         st = arm_state(pm, data, fid, qk, vk)
         pen[k] = st.r
-        rdd_cmd = rdd_ff[k] + kd * (plan.rd_ref[k] - st.rd) + kp * (plan.r_ref[k] - st.r)
+        rdd_cmd = c_pen[k] - kd * st.rd - kp * st.r
         lo = hi = None
         if limits:
             lo, hi = dp.limit_bounds(qk[N_B:], vk[N_B:], lower, upper)
         if method != "pinv":
-            a_b = qdd_ff[k] + kpb * (plan.q_bs[k] - qk[:N_B]) + kdb * (plan.qd_bs[k] - vk[:N_B])
-            qdd_r0 = None
-            if method == "dp" and (kps or kds):
-                qdd_r0 = -kds * vk[N_B:] - kps * (qk[N_B:] - plan.q0[N_B:])
-            s = dp.dp_step(st.M, st.Q_0, st.J, st.A, plan.Q_b[k], a_b, rdd_cmd, lo, hi,
+            a_b = c_b[k] - kdb * vk[:N_B] - kpb * qk[:N_B]
+            qdd_r0 = c_self - kds * vk[N_B:] - kps * qk[N_B:] if self_motion else None
+            s = dp.dp_step(st.M, st.Q_0, st.J, st.A, Q_b[k], a_b, rdd_cmd, lo, hi,
                            method == "dp", qdd_r0, N_B)
             Q[k], Q_r[k], qdd_r_opt[k] = s.Q, s.Q_r, s.qdd_r_opt
             limit_steps += bool(s.active)
@@ -171,12 +177,12 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
             Q_r[k] = Q[k] - plan.Q_b[k]
             limit_steps += bool(active)
         if k + 1 < N:
-            q[k + 1], qd[k + 1] = rk4_step(pm, data, qk, vk, Q[k], h)
+            q[k + 1], qd[k + 1], qdd[k] = rk4_step(pm, data, qk, vk, Q[k], h)
         if progress is not None and (k + 1) % 100 == 0:
             progress(100)
     if progress is not None and N % 100:
         progress(N % 100)
-    qdd = np.array([pin.aba(pm, data, a, b, c) for a, b, c in zip(q, qd, Q)])
+    qdd[-1] = pin.aba(pm, data, q[-1], qd[-1], Q[-1])
     return Writing(plan, method, q, qd, qdd, Q, Q_r, qdd_r_opt, pen, limit_steps)
 
 
