@@ -72,6 +72,24 @@ def test_pinocchio_vs_engine_euler_base(setup, rng):
         assert_close(res.lam, lam, CONSTRAINED_REL, "foot wrenches")
 
 
+@pytest.mark.parametrize("set_name", ["take_off_left", "single_support_right", "landing_left", "bar"])
+def test_every_gait_phase_closure_set_engine_vs_pinocchio(setup, rng, set_name):
+    """The closures of the other gait phases (weld + point, weld alone) and the bar, on the
+    floating body: accelerations and multipliers to CONSTRAINED_REL."""
+    m, pm, ch = setup
+    loops = L.model_loops(m).select(set_name)
+    q, _, tau, _ = euler_state(ch, rng)
+    cc = ClosedChain(ch, L.engine_constraints(ch, loops, q))
+    b = cc.b(q)
+    v = rng.normal(size=ch.n)
+    v -= np.linalg.pinv(b) @ (b @ v)
+    res = cc.forward_dynamics(q, v, tau)
+    a, lam = ConstrainedSolver(pm, loops, q).solve(q, v, tau)
+    assert res.rank == cc.l
+    assert_close(res.qdd, a, CONSTRAINED_REL, f"accelerations ({set_name})")
+    assert_close(res.lam, lam, CONSTRAINED_REL, f"multipliers ({set_name})")
+
+
 def test_free_flyer_vs_engine(setup, rng):
     """double_support_dynamics on the free-flyer model vs the engine on the six-joint base: the
     same physical state gives the same wrenches, joint accelerations and CoM acceleration."""
