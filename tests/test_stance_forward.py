@@ -13,6 +13,7 @@ from biomech.locomotion import double_support_dynamics
 from biomech.locomotion import loops as L
 from biomech.locomotion.double_support import FEET, ConstrainedSolver, foot_loops
 from biomech.locomotion.euler_base import euler_base_urdf, free_flyer_state
+from biomech.locomotion.euler_base import euler_state as to_euler
 from biomech.locomotion.motions import reference_stance
 from tests.tolerances import CONSTRAINED_REL, assert_close
 
@@ -106,6 +107,23 @@ def test_free_flyer_vs_engine(setup, rng):
         pin.centerOfMass(pm, d6, q6, v6, res.qdd)
         pin.centerOfMass(m.pin, d, q, v, out.a)
         assert_close(d.acom[0], d6.acom[0], CONSTRAINED_REL, "CoM acceleration")
+
+
+def test_euler_and_free_flyer_states_map_both_ways(setup, rng):
+    m, pm, ch = setup
+    q6, v6, _, _ = euler_state(ch, rng)
+    q, v = free_flyer_state(pm, q6, v6)
+    q6b, v6b = to_euler(pm, q, v)
+    assert_close(q6b, q6, 1e-12, "q6 round trip")
+    assert_close(v6b, v6, 1e-12, "v6 round trip")
+    d6, d = pm.createData(), m.pin.createData()
+    pin.forwardKinematics(pm, d6, q6, v6)
+    pin.forwardKinematics(m.pin, d, q, v)
+    for f in ("r_palm", "l_sole", "head_top"):
+        assert_close(pin.updateFramePlacement(pm, d6, pm.getFrameId(f)).homogeneous,
+                     pin.updateFramePlacement(m.pin, d, m.frame_id(f)).homogeneous, 1e-12, f)
+        assert_close(pin.getFrameVelocity(pm, d6, pm.getFrameId(f), pin.ReferenceFrame.WORLD).vector,
+                     pin.getFrameVelocity(m.pin, d, m.frame_id(f), pin.ReferenceFrame.WORLD).vector, 1e-12, f)
 
 
 def test_newton_euler(setup, rng):

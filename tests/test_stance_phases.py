@@ -55,6 +55,27 @@ def test_heel_strike_by_impulse_dynamics(body, step):
             assert (R @ rep.impulse[6:9])[2] > 0  # the ground pushes the heel up
 
 
+def test_impacts_against_the_covariant_engine(body, step):
+    """The same impacts in the engine's coordinates (six-joint base): metric a_ab (eq. 10) and
+    closure rows b (eq. 18) of the engine, M (v+ - v-) = b^T Lambda, b v+ = 0, mapped back."""
+    from biomech.covariant import Chain
+    from biomech.covariant.closed import ClosedChain
+    from biomech.locomotion import loops as L
+    from biomech.locomotion.euler_base import euler_base_urdf, euler_state, free_flyer_state
+
+    urdf = euler_base_urdf(body.urdf_path.read_text())
+    ch, pm = Chain.from_urdf_string(urdf), pin.buildModelFromXML(urdf)
+    lf = model_loops(body)
+    for rep, set_name in ((step.reports[3], "landing_left"), (step.reports[4], "double_support")):
+        q6, v6 = euler_state(pm, rep.q_switch, rep.v_before)
+        b = ClosedChain(ch, L.engine_constraints(ch, lf.select(set_name), q6)).b(q6)
+        a = ch.metric(q6)
+        n, m = a.shape[0], b.shape[0]
+        sol = np.linalg.solve(np.block([[a, b.T], [b, np.zeros((m, m))]]), np.concatenate([a @ v6, np.zeros(m)]))
+        _, v_after = free_flyer_state(pm, q6, sol[:n])
+        assert_close(v_after, rep.v_after, CONSTRAINED_REL, f"v+ at {rep.name} (engine)")
+
+
 def test_constraint_residuals_and_energy(step):
     """Drift stays below 0.1 mm / 0.1 mrad (Baumgarte-corrected), and the energy balance
     E - E0 - W_actuators + impact losses stays below 1e-3 of the potential-energy scale m g h."""

@@ -13,7 +13,7 @@ roll turn about the same axis there); Pinocchio's free-flyer (unit quaternion) i
 :func:`free_flyer_state` maps a state of the Euler-base model to the state of
 ``biomech.load(name, floating=True)`` with the same motion: base pose as (x, y, z, quaternion),
 base velocity as the pelvis twist in the pelvis frame (Pinocchio's free-flyer convention), the
-other coordinates unchanged.
+other coordinates unchanged; :func:`euler_state` maps back.
 """
 
 from __future__ import annotations
@@ -78,3 +78,15 @@ def free_flyer_state(euler_model: pin.Model, q6: np.ndarray, v6: np.ndarray) -> 
     q = np.concatenate([pin.SE3ToXYZQUAT(oMi), q6[6:]])
     v = np.concatenate([data.v[i].vector, v6[6:]])
     return q, v
+
+
+def euler_state(euler_model: pin.Model, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The inverse of :func:`free_flyer_state`: (q6, v6) of the Euler-base model for a
+    free-flyer state (q, v); Euler angles (yaw, pitch, roll) of R = Rz Ry Rx, pitch in
+    (-pi/2, pi/2). The base velocity map is linear in v6, so v6 solves it column by column."""
+    R = pin.Quaternion(np.asarray(q[3:7], dtype=float)).toRotationMatrix()
+    roll, pitch, yaw = pin.rpy.matrixToRpy(R)
+    q6 = np.concatenate([q[:3], [yaw, pitch, roll], q[7:]])
+    T = np.column_stack([free_flyer_state(euler_model, q6, e)[1][:6] for e in np.eye(6, euler_model.nv)])
+    v6 = np.concatenate([np.linalg.solve(T, v[:6]), v[6:]])
+    return q6, v6
