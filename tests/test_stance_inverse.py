@@ -116,8 +116,11 @@ def test_qp_optimality(body):
 def test_infeasible_reported_with_time(body):
     with pytest.raises(InfeasibleError, match=r"at t = 0\.000 s the motion would need the feet to pull on the ground"):
         stance_inverse(body, M.prescribe(body, M.squat(period=0.35), dt=0.05))
-    with pytest.raises(InfeasibleError, match=r"at t = 0\.\d+ s no ground reactions hold the motion.*centre of pressure"):
+    with pytest.raises(InfeasibleError, match=r"at t = 0\.\d+ s no ground reactions hold the motion.*"
+                       r"net centre of pressure it needs, .* lies \d+\.\d cm outside the support polygon"):
         stance_inverse(body, M.prescribe(body, M.weight_shift(period=1.0), dt=0.02))
+    with pytest.raises(InfeasibleError, match=r"at t = 0\.\d+ s .* horizontal force .* exceeds friction"):
+        stance_inverse(body, M.prescribe(body, M.weight_shift(period=2.0), dt=0.02), mu=0.05)
 
 
 def test_bad_input(body):

@@ -166,7 +166,10 @@ def stance_inverse(model, kin: Kinematics, mu: float = MU, mu_t: float = MU_TORS
             )
         Cs = [np.hstack([np.zeros((11, 6 * i)), _foot_inequalities(r, data.oMf[f].rotation, mu, mu_t),
                          np.zeros((11, 6 * (len(fids) - 1 - i)))]) for i, (r, f) in enumerate(zip(rects, fids))]  # fmt: skip
-        lam, _ = solve_split(h[:6], h[6:], J[:, :6], J[:, 6:], Cs, kin.t[k])
+        try:
+            lam, _ = solve_split(h[:6], h[6:], J[:, :6], J[:, 6:], Cs, kin.t[k])
+        except InfeasibleError as exc:
+            raise InfeasibleError(f"{exc}; {_diagnose(data, h, rects, fids, mu)}") from None
         tau[k, 6:] = h[6:] - J[:, 6:].T @ lam
         W[k] = lam.reshape(len(fids), 6)
     p = np.array([[_sole_origin(model, q, f) for f in fids] for q in kin.q])
@@ -177,6 +180,31 @@ def stance_inverse(model, kin: Kinematics, mu: float = MU, mu_t: float = MU_TORS
     F, Mo = W[:, :, :3].sum(1), (W[:, :, 3:] + np.cross(p, W[:, :, :3])).sum(1)
     cop_net = cop_of(np.zeros((N, 3)), np.concatenate([F, Mo], axis=1))
     return StanceResult(kin.t, kin.q, kin.v, kin.a, tau, W, com, cop, cop_net, kin.feet)
+
+
+def _diagnose(data, h, rects, fids, mu) -> str:
+    """Why no split exists: the net CoP the motion needs against the support polygon (the
+    convex hull of the soles), or its horizontal force against friction."""
+    from scipy.spatial import ConvexHull
+
+    oMb = data.oMi[1]
+    f = oMb.rotation @ h[:3]
+    n = oMb.rotation @ h[3:6] + np.cross(oMb.translation, f)  # about the world origin
+    cop = np.array([-n[1] / f[2], n[0] / f[2]])
+    corners = []
+    for r, fid in zip(rects, fids):
+        M = data.oMf[fid]
+        for x, y in ((r.x_min, r.y_min), (r.x_min, r.y_max), (r.x_max, r.y_min), (r.x_max, r.y_max)):
+            corners.append((M.rotation @ np.array([x, y, 0.0]) + M.translation)[:2])
+    hull = ConvexHull(np.array(corners))
+    outside = float(np.max(hull.equations[:, :2] @ cop + hull.equations[:, 2]))
+    if outside > 0:
+        return (f"the net centre of pressure it needs, ({cop[0]:.3f}, {cop[1]:.3f}) m, lies "
+                f"{outside * 100:.1f} cm outside the support polygon of the two soles")
+    k = mu / np.sqrt(2.0)
+    if abs(f[0]) > k * f[2] or abs(f[1]) > k * f[2]:
+        return f"its horizontal force ({f[0]:.1f}, {f[1]:.1f}) N exceeds friction ({k:.3f} x {f[2]:.1f} N per axis)"
+    return "the net wrench is inside the polygon and the cones, but no split meets both soles' limits"
 
 
 def _sole_origin(model, q, fid):
