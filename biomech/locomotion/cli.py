@@ -23,8 +23,8 @@ def register(sub) -> None:
     p.add_argument("motion", help=f"one of: {', '.join(MOTION_CHOICES)}")
     p.add_argument("--out", required=True, help="folder to write stance.csv and the figures into")
     p.add_argument("--dt", type=float, default=None, help="sample time, s (default 0.01; 0.001 for step)")
-    p.add_argument("--mu", type=float, default=0.8, help="friction coefficient of the feet (default 0.8)")
-    p.add_argument("--period", type=float, default=None, help="duration of the motion, s (default: the motion's)")
+    p.add_argument("--mu", type=float, default=0.8, help="friction coefficient of the feet for the foot-split QP (default 0.8)")
+    p.add_argument("--period", type=float, default=None, help="duration of a prescribed motion, s (default: the motion's)")
     p.add_argument("--no-animation", action="store_true", help="skip stance.html (needs the viz extra, meshcat)")
     p.set_defaults(func=cmd_stance)
 
@@ -42,6 +42,8 @@ def cmd_stance(args: argparse.Namespace) -> int:
     if args.motion == "step":
         from biomech.locomotion.phases import simulate_step
 
+        if args.period is not None:
+            raise InvalidInputError("--period applies to the prescribed motions (squat, weight_shift, sit_to_stand), not to step")
         res = simulate_step(model, dt=args.dt or 1e-3)
         cop = _cops(model, res.q, res.wrenches)
         extra = {"energy [J]": res.energy, "actuator_work [J]": res.work, "phase [-]": res.phase}
