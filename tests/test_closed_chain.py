@@ -138,6 +138,10 @@ def test_gimbal_lock_of_the_six_joint_base_is_reported():
         cc.forward_dynamics(q, np.zeros(ch.n), np.zeros(ch.n))
 
 
-def test_bad_constraint_type():
+def test_bad_input(fixed_body):
     with pytest.raises(InvalidInputError, match="type 'hinge' is not one of"):
         Constraint("hinge", "r_palm", np.eye(3), np.zeros(3), None, np.eye(3), np.zeros(3))
+    m, ch, lf = fixed_body
+    cc = ClosedChain(ch, L.engine_constraints(ch, lf.select("bar"), m.neutral()))
+    with pytest.raises(InvalidInputError, match=r"qd must be 35 finite numbers, got shape \(34,\)"):
+        cc.forward_dynamics(m.neutral(), np.zeros(34), np.zeros(35))

@@ -87,6 +87,13 @@ class ClosedChain:
         self.constraints = list(constraints)
         self.rank_tol = rank_tol
 
+    def _vec(self, x, what: str) -> np.ndarray:
+        """One state vector (n,), finite (the closed chain works on single states)."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.chain.n,) or not np.all(np.isfinite(x)):
+            raise InvalidInputError(f"{what} must be {self.chain.n} finite numbers, got shape {x.shape}")
+        return x
+
     @property
     def l(self) -> int:  # noqa: E743 - the paper's symbol for the number of constraint equations
         """Number of scalar constraint equations l (3 per point, 6 per weld)."""
@@ -123,14 +130,14 @@ class ClosedChain:
 
     def b(self, q) -> np.ndarray:
         """The coefficients b^s_k(q) of eq. (18), (l, n): b qd = 0 on the closed chain."""
-        q = self.chain._vec(q, "q")
+        q = self._vec(q, "q")
         if not self.constraints:
             return np.zeros((0, self.chain.n))
         return np.vstack([self._rows(q, c) for c in self.constraints])
 
     def A(self, q, qd) -> np.ndarray:
         """A = (db/dt) qd, (l,): the constraint acceleration at qdd = 0 (m/s^2, rad/s^2)."""
-        q, qd = self.chain._vec(q, "q"), self.chain._vec(qd, "qd")
+        q, qd = self._vec(q, "q"), self._vec(qd, "qd")
         if not self.constraints:
             return np.zeros(0)
         return np.concatenate([self._rows(q, c, qd) for c in self.constraints])
@@ -143,7 +150,7 @@ class ClosedChain:
         base at pitch +-pi/2, where two of its axes coincide), InfeasibleError when the dropped
         (redundant) combinations of the acceleration constraint are violated."""
         ch = self.chain
-        q, qd, Q = ch._vec(q, "q"), ch._vec(qd, "qd"), ch._vec(Q, "Q")
+        q, qd, Q = self._vec(q, "q"), self._vec(qd, "qd"), self._vec(Q, "Q")
         a = ch.metric(q)
         w = np.linalg.eigvalsh(a)
         if w[0] <= 1e-12 * w[-1]:
