@@ -158,7 +158,10 @@ def engine_constraints(chain: Chain, loops: list[Loop], q: np.ndarray) -> list[C
     for loop in loops:
         for name in (loop.frame_a, loop.frame_b):
             if name != WORLD and name not in chain.link_names:
-                raise UnknownFrameError(f"loop {loop.name!r} names frame {name!r}, which the chain does not have; its links are: {', '.join(sorted(chain.link_names))}")
+                raise UnknownFrameError(
+                    f"loop {loop.name!r} names frame {name!r}, which the chain does not have; "
+                    f"its links are: {', '.join(sorted(chain.link_names))}"
+                )
         Ra, pa = loop.placement_a.rotation, loop.placement_a.translation
         R_l, p_l = chain.frame_placement(q, loop.frame_a)
         R_c, p_c = R_l @ Ra, p_l + R_l @ pa

@@ -218,7 +218,10 @@ def _solve_leg(model, data, q, iq, iv, fid, oMs, t):
         _check_leg(J, model.pin.frames[fid].name, t)
         step = np.linalg.solve(J, err)
         q[iq] -= step / max(1.0, np.max(np.abs(step)) / 0.3)
-    raise UnreachableError(f"at t = {t:.3f} s the foot {model.pin.frames[fid].name!r} cannot reach its place on the ground (residual {np.max(np.abs(err)):.3e}); lower the pelvis or shorten the motion")
+    raise UnreachableError(
+        f"at t = {t:.3f} s the foot {model.pin.frames[fid].name!r} cannot reach its place on the "
+        f"ground (residual {np.max(np.abs(err)):.3e}); lower the pelvis or shorten the motion"
+    )
 
 
 def _check_limits(model, q, t):
