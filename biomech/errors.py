@@ -54,3 +54,7 @@ class InfeasibleError(BiomechError):
 class MissingExtraError(BiomechError, ImportError):
     """An optional dependency (a Python extra or a program such as chromium) that is not
     installed; the message says how to install it."""
+
+
+class SingularPostureError(InvalidInputError):
+    """A posture where a Jacobian the request needs loses rank (a straight knee, a gimbal lock)."""
