@@ -273,5 +273,21 @@ def test_massless_leaf_makes_forward_dynamics_raise():
         '<parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>'
     )
     ch = Chain.from_urdf_string(text)
-    with pytest.raises(biomech.errors.URDFError, match="metric a\\(q\\) is singular"):
+    with pytest.raises(biomech.errors.URDFError, match="joints \\['j'\\] move no mass"):
         ch.forward_dynamics([0.0], [0.0], [1.0])
+
+
+def test_gimbal_lock_makes_forward_dynamics_raise():
+    """Two coinciding revolute axes joined by a massless link: a singular metric at q2 = 0."""
+    text = (
+        '<robot name="g"><link name="a"/><link name="v"/>'
+        '<link name="b"><inertial><mass value="1"/><origin xyz="0.3 0 0"/>'
+        '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        '<joint name="j1" type="revolute"><parent link="a"/><child link="v"/><axis xyz="0 0 1"/>'
+        "</joint>"
+        '<joint name="j2" type="revolute"><parent link="v"/><child link="b"/><axis xyz="0 0 1"/>'
+        "</joint></robot>"
+    )
+    ch = Chain.from_urdf_string(text)
+    with pytest.raises(biomech.errors.SingularPostureError, match="singular at this posture"):
+        ch.forward_dynamics([0.3, 0.2], [0.0, 0.0], [1.0, 0.0])

@@ -210,4 +210,5 @@ class Chain:
         pl = self._placements(q)
         qd = self._vec(qd, "qd")
         bias = _dyn.inverse_dynamics(self.data, self.topo, pl, qd, np.zeros_like(qd), self.g)
-        return _dyn.forward_dynamics(_met.metric(self.data, self.topo, pl), self._vec(Q, "Q"), bias)
+        a = _met.metric(self.data, self.topo, pl)
+        return _dyn.forward_dynamics(self.data, a, self._vec(Q, "Q"), bias)

@@ -14,7 +14,7 @@ from biomech.covariant.kinematics import Placements, point_T
 from biomech.covariant.spatial import gravity_matrix, pseudo_inertias, twists
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
-from biomech.errors import URDFError
+from biomech.errors import SingularPostureError, URDFError
 
 
 def gravity(data: ChainData, topo: Topology, pl: Placements, g: np.ndarray) -> np.ndarray:
@@ -91,7 +91,11 @@ def inverse_dynamics(
     return (Sf * F).sum(axis=-1)
 
 
-def forward_dynamics(a: np.ndarray, Q: np.ndarray, bias: np.ndarray) -> np.ndarray:
+#: a Cholesky pivot of a below this fraction of its largest diagonal entry means a singular metric
+SINGULAR_PIVOT = 1e-12
+
+
+def forward_dynamics(data: ChainData, a: np.ndarray, Q: np.ndarray, bias: np.ndarray) -> np.ndarray:
     """Eq. (14): qdd^c = a^{cd} (Q_d - Gamma_{ab,d} qd^a qd^b - g_d), [a^{cd}] = [a_cd]^{-1}.
 
     Args:
@@ -99,11 +103,28 @@ def forward_dynamics(a: np.ndarray, Q: np.ndarray, bias: np.ndarray) -> np.ndarr
         bias: (..., n) Gamma qd qd + g(q) (= inverse dynamics at qdd = 0).
     Returns:
         (..., n) qdd, rad/s^2 or m/s^2.
+    Raises:
+        URDFError: a joint that moves no mass or inertia at all (a_kk = 0: a massless leaf).
+        SingularPostureError: a singular metric at this posture (e.g. two axes of a chain of
+            single joints joined by massless links coincide: a gimbal lock).
     """
-    try:
-        return np.linalg.solve(a, (Q - bias)[..., None])[..., 0]
+    diag = np.diagonal(a, axis1=-2, axis2=-1)
+    try:  # Cholesky pivots of a: none may vanish against the largest diagonal entry
+        pivots = np.diagonal(np.linalg.cholesky(a), axis1=-2, axis2=-1) ** 2
+        singular = bool(np.any(pivots.min(axis=-1) <= SINGULAR_PIVOT * diag.max(axis=-1)))
     except np.linalg.LinAlgError:
-        raise URDFError(
-            "the metric a(q) is singular, so eq. (14) has no solution: some joint moves no mass "
-            "or inertia (a massless leaf body); give the bodies mass"
-        ) from None
+        singular = True
+    if singular:
+        diag = diag.reshape(-1, data.n)
+        idle = [data.joint_names[k] for k in np.flatnonzero((diag <= 0).any(axis=0))]
+        if idle:
+            raise URDFError(
+                f"the metric a(q) is singular, so eq. (14) has no solution: joints {idle} move "
+                "no mass or inertia (massless leaf bodies); give the bodies mass"
+            )
+        raise SingularPostureError(
+            "the metric a(q) is singular at this posture, so eq. (14) has no solution "
+            "(two joint axes of a chain of single joints coincide: a gimbal lock); move away "
+            "from it"
+        )
+    return np.linalg.solve(a, (Q - bias)[..., None])[..., 0]
