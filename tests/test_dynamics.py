@@ -80,6 +80,14 @@ def test_bad_input_gets_a_clear_error(call, exc, match):
         call(biomech.load("arm7"))
 
 
+def test_random_floating_configuration_is_valid_and_inside_the_limits(rng):
+    m = biomech.load("body", floating=True)
+    for _ in range(5):
+        q = m.random_q(rng)
+        assert np.linalg.norm(q[3:7]) == pytest.approx(1.0, abs=1e-12) and np.all(np.abs(q[:3]) <= 1.0)
+        dyn.configuration(m, q, check_limits=True)
+
+
 def test_floating_base_quaternion_is_checked():
     m = biomech.load("body", floating=True)
     q = m.neutral()

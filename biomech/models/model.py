@@ -109,8 +109,8 @@ class Model:
         """A configuration drawn uniformly inside the joint limits (a random unit quaternion and
         a base position in [-1, 1]^3 m for a floating base)."""
         lo, hi = self.pin.lowerPositionLimit.copy(), self.pin.upperPositionLimit.copy()
-        if self.floating:
-            lo[:3], hi[:3] = -1.0, 1.0
+        if self.floating:  # base position in a 2 m cube; the quaternion is drawn below
+            lo[:7], hi[:7] = -1.0, 1.0
         q = rng.uniform(np.where(np.isfinite(lo), lo, -1.0), np.where(np.isfinite(hi), hi, 1.0))
         if self.floating:
             quat = rng.normal(size=4)
