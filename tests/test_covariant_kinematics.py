@@ -43,6 +43,19 @@ def test_frame_placements_match_pinocchio(tree, rng):
             assert_close(p, oMf.translation, what=f"p {link}")
 
 
+def test_large_angles_keep_full_precision(tree, rng):
+    """Eq. (4) with cos q and sin q of the angle itself: no loss of precision for |q| >> 2 pi (here 1e12 rad)."""
+    ch, model = tree
+    data = model.createData()
+    q = random_state(ch, rng)[0] + rng.choice([-1.0, 1.0], ch.n) * 1e12 * (ch.data.xi == 0)
+    pin.framesForwardKinematics(model, data, pinocchio_q(model, ch, q))
+    for link in ch.link_names:
+        R, p = ch.frame_placement(q, link)
+        oMf = data.oMf[model.getFrameId(link, pin.BODY)]
+        assert_close(R, oMf.rotation, what=f"R {link}")
+        assert_close(p, oMf.translation, what=f"p {link}")
+
+
 def _fd(f, q, h=1e-6):
     """Central differences of f along every coordinate: (..., n) stacked last."""
     cols = []
@@ -60,7 +73,12 @@ def test_point_jacobian_is_derivative_of_position(tree, rng):
     for link in ch.link_names[1:]:
         point = rng.normal(size=3) * 0.1
         J = ch.jacobian(q, link, point)
-        assert_close(J[:3], _fd(lambda x: ch.position(x, link, point), q), rel=FINITE_DIFF_REL, what=link)
+        assert_close(
+            J[:3],
+            _fd(lambda x, link=link, point=point: ch.position(x, link, point), q),
+            rel=FINITE_DIFF_REL,
+            what=link,
+        )
 
 
 def test_mass_centre_T_is_derivative_of_mass_centres(tree, rng):
@@ -69,6 +87,20 @@ def test_mass_centre_T_is_derivative_of_mass_centres(tree, rng):
     T = ch.mass_centre_T(q)  # (i, b, 3)
     dC = _fd(ch.mass_centres, q)  # (i, 3, b)
     assert_close(T, np.swapaxes(dC, 1, 2), rel=FINITE_DIFF_REL, what="T_b(i)")
+
+
+def test_mass_centre_velocities_match_pinocchio(tree, rng):
+    """Eq. (7) vs Pinocchio's body velocities taken at the mass centre, in root axes."""
+    ch, model = tree
+    data = model.createData()
+    q, qd = random_state(ch, rng)[:2]
+    v = ch.mass_centre_velocities(q, qd)
+    pin.forwardKinematics(model, data, pinocchio_q(model, ch, q), qd)
+    for i, name in enumerate(ch.joint_names):
+        jid = model.getJointId(name)
+        lever = model.inertias[jid].lever
+        v_local = data.v[jid].linear + np.cross(data.v[jid].angular, lever)
+        assert_close(v[i], data.oMi[jid].rotation @ v_local, what=f"v_C {name}")
 
 
 def test_angular_velocities_match_jacobian_rows_and_pinocchio(tree, rng):
@@ -90,8 +122,12 @@ def test_adjoint_vector_is_time_derivative_of_jacobian(tree, rng):
     h = 1e-6
     for link in ch.link_names[1:]:
         point = rng.normal(size=3) * 0.1
-        Jdot = (ch.jacobian(q + h * qd, link, point) - ch.jacobian(q - h * qd, link, point)) / (2 * h)
-        assert_close(ch.adjoint_vector(q, qd, link, point), Jdot @ qd, rel=FINITE_DIFF_REL, what=link)
+        Jdot = (ch.jacobian(q + h * qd, link, point) - ch.jacobian(q - h * qd, link, point)) / (
+            2 * h
+        )
+        assert_close(
+            ch.adjoint_vector(q, qd, link, point), Jdot @ qd, rel=FINITE_DIFF_REL, what=link
+        )
 
 
 def test_batched_kinematics_equal_single_states(tree, rng):
@@ -99,9 +135,15 @@ def test_batched_kinematics_equal_single_states(tree, rng):
     Q = np.stack([random_state(ch, rng)[0] for _ in range(4)])
     QD = rng.normal(size=Q.shape)
     link = ch.link_names[-1]
-    for fn in (lambda q: ch.frame_placement(q, link)[0], lambda q: ch.jacobian(q, link, [0.1, 0, 0])):
+    for fn in (
+        lambda q: ch.frame_placement(q, link)[0],
+        lambda q: ch.jacobian(q, link, [0.1, 0, 0]),
+    ):
         assert_close(fn(Q), np.stack([fn(q) for q in Q]), what="batch")
-    assert_close(ch.adjoint_vector(Q, QD, link), np.stack([ch.adjoint_vector(q, v, link) for q, v in zip(Q, QD)]))
+    assert_close(
+        ch.adjoint_vector(Q, QD, link),
+        np.stack([ch.adjoint_vector(q, v, link) for q, v in zip(Q, QD)]),
+    )
 
 
 def test_root_link_is_fixed(tree):
@@ -117,7 +159,9 @@ def test_unknown_link_and_bad_shapes(tree):
     ch, _ = tree
     with pytest.raises(biomech.errors.UnknownFrameError, match="link 'nose' is not in .*links:"):
         ch.jacobian(np.zeros(ch.n), "nose")
-    with pytest.raises(biomech.errors.InvalidInputError, match=r"q must have shape \(n,\) or \(N, n\) with n = "):
+    with pytest.raises(
+        biomech.errors.InvalidInputError, match=r"q must have shape \(n,\) or \(N, n\) with n = "
+    ):
         ch.metric(np.zeros(ch.n + 1))
     with pytest.raises(biomech.errors.InvalidInputError, match="qd has non-finite entries"):
         ch.coriolis(np.zeros(ch.n), np.full(ch.n, np.nan))

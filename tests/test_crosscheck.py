@@ -17,7 +17,8 @@ def _assert_report(report):
     assert [qe.name for qe in report.quantities] == list(QUANTITIES)
     for qe in report.quantities:
         # Gamma is compared with 5-point differences of crba (truncation ~h^4 = 1e-12)
-        assert qe.max_rel <= tol.DYNAMICS_REL, report.table()
+        limit = tol.ILL_CONDITIONED_REL if qe.name == "qdd" else tol.DYNAMICS_REL
+        assert qe.max_rel <= limit, report.table()
         assert 0 <= qe.worst_sample < report.samples and len(qe.worst_q) == report.n
     assert report.passed
 
@@ -48,7 +49,9 @@ def test_cli_table_json_and_exit_codes(capsys):
     assert main(["crosscheck", "writer5", "--samples", "2"]) == 0
     out = capsys.readouterr().out
     assert "crosscheck" in out and "PASSED" in out and "computeCoriolisMatrix" in out
-    assert main(["crosscheck", str(biomech.load("arm7").urdf_path), "--samples", "2", "--json"]) == 0
+    assert (
+        main(["crosscheck", str(biomech.load("arm7").urdf_path), "--samples", "2", "--json"]) == 0
+    )
     d = json.loads(capsys.readouterr().out)
     assert d["passed"] and {q["name"] for q in d["quantities"]} == set(QUANTITIES)
     # a tolerance no floating-point result can meet: the command must fail with exit code 1
@@ -61,8 +64,12 @@ def test_cli_bad_input(capsys):
     assert "unknown model 'no_such_model'" in capsys.readouterr().err
     assert main(["crosscheck", str(ERD_URDFS["panda"])]) == 2
     assert "panda_finger_joint2" in capsys.readouterr().err
-    assert main(["crosscheck", str(ERD_URDFS["panda"]), "--mimic-independent", "--samples", "1"]) == 0
-    with pytest.raises(biomech.errors.InvalidInputError, match="samples must be a positive integer"):
+    assert (
+        main(["crosscheck", str(ERD_URDFS["panda"]), "--mimic-independent", "--samples", "1"]) == 0
+    )
+    with pytest.raises(
+        biomech.errors.InvalidInputError, match="samples must be a positive integer"
+    ):
         crosscheck(ERD_URDFS["ur5"], samples=0)
 
 
@@ -75,3 +82,29 @@ def test_random_states_respect_limits():
     for _ in range(20):
         q = random_state(ch, rng)[0]
         assert np.all(q >= ch.data.lower) and np.all(q <= ch.data.upper)
+
+
+#: example-robot-data files the engine refuses, and why (everything else must agree)
+ERD_REFUSED = {
+    "hector_description/robots/quadrotor_base.urdf": "has no moving joint",
+    "iris_description/robots/iris_simple.urdf": "has no moving joint",
+    "romeo_description/urdf/romeo.urdf": "metric a\\(q\\) is singular",
+    "romeo_description/urdf/romeo_laas_small.urdf": "metric a\\(q\\) is singular",
+    "ur_description/urdf/ur3.urdf": "has no <link>",  # an empty xacro leftover
+}
+
+
+def test_every_example_robot_data_urdf_agrees_or_is_refused_clearly():
+    """All 70 files of example-robot-data (trees up to 101 DOF): one state each, without Gamma."""
+    from tests.erd import ROBOTS
+
+    files = sorted(ROBOTS.glob("**/*.urdf"))
+    assert len(files) > 60
+    for path in files:
+        rel = str(path.relative_to(ROBOTS))
+        if rel in ERD_REFUSED:
+            with pytest.raises(biomech.BiomechError, match=ERD_REFUSED[rel]):
+                crosscheck(path, samples=1, seed=0, mimic="independent", gamma=False)
+            continue
+        report = crosscheck(path, samples=1, seed=0, mimic="independent", gamma=False)
+        assert report.passed, f"{rel}\n{report.table()}"

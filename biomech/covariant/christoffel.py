@@ -25,42 +25,63 @@ from biomech.covariant.urdf import ChainData
 
 
 def derivative_masks(topo: Topology) -> tuple[np.ndarray, np.ndarray]:
-    """Masks (g, a, b) selecting the two terms of d a_ab / d q^g above (a <= b half, 1/2 on a = b)."""
+    """(below, comparable) of shape (n, n, 1): below[g, a] = 1 for a < g, comparable[g, b] = 1 for
+    g and b on one root path; with half_prec[a, b] they select the two terms of d a_ab / d q^g."""
     n = topo.S.shape[0]
     strict = topo.prec & ~np.eye(n, dtype=bool)
-    w = topo.half_prec
-    m1 = w[None, :, :] * strict.T[:, :, None] * topo.comparable[:, None, :]
-    m2 = w[None, :, :] * strict.T[:, None, :]
-    return m1, m2
+    return strict.T[:, :, None].astype(float), topo.comparable[:, :, None].astype(float)
+
+
+def _half_derivatives(
+    data: ChainData,
+    topo: Topology,
+    masks: tuple[np.ndarray, np.ndarray],
+    pl: Placements,
+    scale: float,
+) -> np.ndarray:
+    """scale * d a_ab / d q^g on the half a <= b (1/2 on a = b): D[..., g, a, b]."""
+    n = data.n
+    S = twists(pl)  # (..., n, 3, 4)
+    Pc = composite_pseudo_inertias(topo, pl)
+    lead = S.shape[:-3]
+    nd = len(lead)
+    # S_g S_a for all pairs as one product, rows (g, k), columns (a, m); then [S_g, S_a] in the
+    # layout (g, a, (k, m)) from two strided views
+    SS = S[..., :3].reshape(lead + (3 * n, 3)) @ S.swapaxes(-3, -2).reshape(lead + (3, 4 * n))
+    SS = SS.reshape(lead + (n, 3, n, 4))
+    ax = tuple(range(nd))
+    Z = np.subtract(
+        SS.transpose(ax + (nd, nd + 2, nd + 1, nd + 3)),
+        SS.transpose(ax + (nd + 2, nd, nd + 1, nd + 3)),
+    )
+    Z = Z.reshape(lead + (n, n, 12)) * masks[0]  # [S_g, S_a] for a < g only
+    # W[h, b] = S_b Pc_h, batched over h, directly in the layout (h, (b, k), m)
+    Wf = (S.reshape(lead + (1, 3 * n, 4)) @ Pc).reshape(lead + (n * n, 12))
+    G1 = Wf.take(topo.deeper_flat, axis=-2).reshape(lead + (n, n, 12)) * masks[1]
+    # first term <Z[g, a], G1[g, b]>, second <W[g, a], Z[g, b]> (b < g is carried by Z)
+    D = Z @ G1.swapaxes(-1, -2) + Wf.reshape(lead + (n, n, 12)) @ Z.swapaxes(-1, -2)
+    return D * (scale * topo.half_prec)
 
 
 def metric_derivatives(
     data: ChainData, topo: Topology, masks: tuple[np.ndarray, np.ndarray], pl: Placements
 ) -> np.ndarray:
     """d a_ab / d q^g of the metric of eq. (10), analytically; dM[..., g, a, b], (..., n, n, n)."""
-    n = data.n
-    S = twists(data, pl)
-    Pc = composite_pseudo_inertias(topo, pl)
-    SS = S[..., :, None, :, :] @ S[..., None, :, :, :]  # S_g S_a
-    Z = (SS - np.swapaxes(SS, -3, -4)).reshape(S.shape[:-3] + (n, n, 16))  # [S_g, S_a]
-    W = S[..., None, :, :, :] @ Pc[..., :, None, :, :]  # W[h, b] = S_b Pc_h
-    Wf = W.reshape(S.shape[:-3] + (n, n, 16))
-    G1 = np.take(Wf.reshape(S.shape[:-3] + (n * n, 16)), topo.deeper_flat, axis=-2)
-    G1 = G1.reshape(S.shape[:-3] + (n, n, 16))  # S_b Pc_{h(g,b)}
-    m1, m2 = masks
-    D = m1 * (Z @ np.swapaxes(G1, -1, -2)) + m2 * (Wf @ np.swapaxes(Z, -1, -2))
-    return -(D + np.swapaxes(D, -1, -2))
+    D = _half_derivatives(data, topo, masks, pl, -1.0)
+    return D + D.swapaxes(-1, -2)
 
 
-def christoffel_first(dM: np.ndarray) -> np.ndarray:
+def christoffel_first(
+    data: ChainData, topo: Topology, masks: tuple[np.ndarray, np.ndarray], pl: Placements
+) -> np.ndarray:
     """Eq. (11): G[..., a, b, c] = Gamma_{ab,c} = 1/2 (d_a a_bc + d_b a_ca - d_c a_ab).
 
-    Args:
-        dM: (..., n, n, n) with dM[g, a, b] = d a_ab / d q^g (:func:`metric_derivatives`).
-    Returns:
-        (..., n, n, n), symmetric in a, b; units of a per rad (or per m).
+    With dM[g, a, b] = d a_ab / d q^g (symmetric in a, b): d_b a_ca = dM[b, a, c] and
+    d_c a_ab = dM[c, a, b]. Returns (..., n, n, n), symmetric in a, b; units of a per rad (or m).
     """
-    return 0.5 * (dM + np.einsum("...bca->...abc", dM) - np.einsum("...cab->...abc", dM))
+    D = _half_derivatives(data, topo, masks, pl, -0.5)
+    E = D + D.swapaxes(-1, -2)  # dM / 2
+    return E + E.swapaxes(-3, -2) - np.moveaxis(E, -3, -1)
 
 
 def christoffel_second(a: np.ndarray, G1: np.ndarray) -> np.ndarray:
@@ -71,5 +92,5 @@ def christoffel_second(a: np.ndarray, G1: np.ndarray) -> np.ndarray:
         G1: (..., n, n, n) Christoffel symbols of the first kind.
     """
     n = a.shape[-1]
-    rhs = np.swapaxes(G1.reshape(G1.shape[:-3] + (n * n, n)), -1, -2)  # (..., d, ab)
-    return np.swapaxes(np.linalg.solve(a, rhs), -1, -2).reshape(G1.shape)
+    rhs = G1.reshape(G1.shape[:-3] + (n * n, n)).swapaxes(-1, -2)  # (..., d, ab)
+    return np.linalg.solve(a, rhs).swapaxes(-1, -2).reshape(G1.shape)

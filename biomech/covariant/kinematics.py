@@ -16,7 +16,7 @@ from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
 
-@dataclass(frozen=True)
+@dataclass
 class Placements:
     """Placements of all bodies at one configuration (root frame).
 
@@ -26,6 +26,10 @@ class Placements:
         O: (..., n, 3) joint point O_i, origin of body i's local frame, m (view of X).
         e: (..., n, 3) joint axes e_i in the root frame.
         c: (..., n, 3) mass centres C_i, m (eq. 3 with the point of interest at C_i).
+        e_rev, e_pri: (..., n, 3) xibar_i e_i and xi_i e_i.
+        c1: (..., n, 4) homogeneous (C_i, 1).
+        S, P, Pc: twists, pseudo-inertias and their subtree sums at this configuration, filled on
+            first use by :mod:`spatial` (shared by the metric, Gamma and eq. 9 of one state).
     """
 
     X: np.ndarray
@@ -33,13 +37,19 @@ class Placements:
     O: np.ndarray
     e: np.ndarray
     c: np.ndarray
+    e_rev: np.ndarray
+    e_pri: np.ndarray
+    c1: np.ndarray
+    S: np.ndarray | None = None
+    P: np.ndarray | None = None
+    Pc: np.ndarray | None = None
 
 
 def placements(topo: Topology, q: np.ndarray) -> Placements:
     """Eq. (3): r = sum_i (prod_{j<=i} [A_{j-1,j}]) (rho_ii + xi_i q^i e_i), for every body.
 
     Each body's matrix relative to its parent, [[A(q^i), rho_ii + xi_i q^i e_i], [0, 1]] with A the
-    Rodrigues matrix of eq. (4), is one product of (1, sin q, 1 - cos q, q) with constant arrays;
+    Rodrigues matrix of eq. (4), is one product of (1, sin q, cos q, q) with constant arrays;
     the products along each root-to-body path are formed by log-depth pointer jumping, so that a
     tree costs ceil(log2(depth)) batched matrix products instead of a loop over bodies.
 
@@ -47,14 +57,21 @@ def placements(topo: Topology, q: np.ndarray) -> Placements:
         q: (..., n) joint coordinates, rad or m.
     """
     n = q.shape[-1]
-    qp = np.concatenate([q, np.zeros(q.shape[:-1] + (1,))], axis=-1)
-    coef = np.stack([np.ones_like(qp), np.sin(qp), 1.0 - np.cos(qp), qp], axis=-1)
-    X = (coef[..., None, :] @ topo.basis).reshape(qp.shape + (4, 4))
+    coef = np.empty(q.shape[:-1] + (n + 1, 4))
+    coef[..., 0] = 1.0
+    coef[..., :n, 1] = np.sin(q)
+    coef[..., :n, 2] = np.cos(q)
+    coef[..., :n, 3] = q
+    coef[..., n, 1:] = (0.0, 1.0, 0.0)
+    X = (coef[..., None, :] @ topo.basis).reshape(coef.shape[:-1] + (4, 4))
     for P in topo.jumps:
-        X = X[..., P, :, :] @ X
+        X = X.take(P, axis=-3) @ X
     X = X[..., :n, :, :]
-    ec = X @ topo.body_vectors
-    return Placements(X, X[..., :3, :3], X[..., :3, 3], ec[..., :3, 0], ec[..., :3, 1])
+    ec = (X @ topo.body_vectors).swapaxes(-1, -2)  # (..., n, 3 columns, 4)
+    e_rev, c1, e_pri = ec[..., 0, :3], ec[..., 1, :], ec[..., 2, :3]
+    return Placements(
+        X, X[..., :3, :3], X[..., :3, 3], e_rev + e_pri, c1[..., :3], e_rev, e_pri, c1
+    )
 
 
 def angular_velocities(data: ChainData, topo: Topology, pl: Placements, qd: np.ndarray):
@@ -75,7 +92,7 @@ def point_T(data: ChainData, topo: Topology, pl: Placements, body: int, P: np.nd
     xib = (1.0 - data.xi) * mask
     T = xib[:, None] * cross(pl.e, P[..., None, :] - pl.O) + (data.xi * mask)[:, None] * pl.e
     W = xib[:, None] * pl.e
-    return np.swapaxes(T, -1, -2), np.swapaxes(W, -1, -2)
+    return T.swapaxes(-1, -2), W.swapaxes(-1, -2)
 
 
 def mass_centre_T(data: ChainData, topo: Topology, pl: Placements):
@@ -119,6 +136,8 @@ def adjoint_vector(
     v_P = np.einsum("...kb,...b->...k", T, qd)
     wq = topo.S[body] * qd
     rev = cross(u, P[..., None, :] - pl.O) + cross(pl.e, v_P[..., None, :] - v_O)
-    A_lin = np.einsum("...b,...bk->...k", wq * xib, rev) + np.einsum("...b,...bk->...k", wq * data.xi, u)
+    A_lin = np.einsum("...b,...bk->...k", wq * xib, rev) + np.einsum(
+        "...b,...bk->...k", wq * data.xi, u
+    )
     A_ang = np.einsum("...b,...bk->...k", wq * xib, u)
     return A_lin, A_ang
