@@ -70,10 +70,39 @@ def writing(out_dir: Path) -> Path:
     return out
 
 
+def _from_command(argv: list[str], produced: str, name: str) -> Callable[[Path], Path]:
+    """A picture that is one figure a ``biomech`` command writes (the same figure a user gets)."""
+
+    def make(out_dir: Path) -> Path:
+        import shutil
+
+        from biomech.cli import main
+
+        with tempfile.TemporaryDirectory() as tmp:
+            run = Path(tmp, "run")
+            if main([*argv, "--out", str(run)]) != 0:
+                raise InvalidInputError(f"`biomech {' '.join(argv)}` failed; no picture {name}")
+            out = out_dir / name
+            with atomic_path(out) as tmp_png:
+                shutil.copyfile(run / produced, tmp_png)
+        return out
+
+    make.__doc__ = f"``{name}``: ``{produced}`` of ``biomech {' '.join(argv)}``."
+    return make
+
+
 #: picture name -> function writing it into a folder and returning its path
 PICTURES: dict[str, Callable[[Path], Path]] = {
     "models": models,
     "writing": writing,
+    "writing_fig14": _from_command(["write", "m", "--no-animation"], "fig14.png", "writing_fig14.png"),
+    "writing_fig15": _from_command(["write", "m", "--no-animation"], "fig15.png", "writing_fig15.png"),
+    "writing_compare": _from_command(["write", "m", "--no-animation"], "fig_compare.png", "writing_compare.png"),
+    "leg": _from_command(["leg", "--phase", "stance"], "leg_stance.png", "leg_stance.png"),
+    "walking": _from_command(["walk", "--model", "simplest", "--sweep", "0.002", "0.015", "8"], "bifurcation.png", "walking_bifurcation.png"),
+    "limit_cycle": _from_command(["walk", "--model", "simplest"], "limit_cycle.png", "walking_limit_cycle.png"),
+    "stance": _from_command(["stance", "squat"], "ground_reactions.png", "stance_squat.png"),
+    "stance_cop": _from_command(["stance", "weight_shift"], "cop.png", "stance_weight_shift_cop.png"),
 }
 
 
