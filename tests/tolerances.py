@@ -23,6 +23,10 @@ SYMBOLIC_REL = 1e-10
 PEN_PATH_M = 1e-4
 #: QP solutions compared between two solvers
 QP_ABS = 1e-8
+#: meshcat stores mesh vertices as float32: absolute error (m) for points within a few metres
+FLOAT32_M = 1e-6
+#: central differences on the 2 ms control grid of a C2 path (first order where the jerk jumps)
+GRID_DIFF_REL = 5e-2
 
 
 def assert_close(a, b, rel=DYNAMICS_REL, what="") -> None:
@@ -33,7 +37,3 @@ def assert_close(a, b, rel=DYNAMICS_REL, what="") -> None:
     scale = max(float(np.max(np.abs(b))) if b.size else 0.0, DYNAMICS_ABS / rel)
     err = float(np.max(np.abs(a - b))) if a.size else 0.0
     assert err <= rel * scale, f"{what}: max abs error {err:.3e} > {rel:.1e} x scale {scale:.3e}"
-#: meshcat stores mesh vertices as float32: absolute error (m) for points within a few metres
-FLOAT32_M = 1e-6
-#: central differences on the 2 ms control grid of a C2 path (first order where the jerk jumps)
-GRID_DIFF_REL = 5e-2
