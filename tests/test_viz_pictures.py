@@ -9,6 +9,6 @@ from biomech.viz.pictures import PICTURES, main
 
 
 def test_unknown_picture_names_list_the_valid_ones(tmp_path):
-    with pytest.raises(InvalidInputError, match=r"unknown pictures \['walking'\]; valid: models, "):
-        main([str(tmp_path), "walking"])
+    with pytest.raises(InvalidInputError, match=r"unknown pictures \['dancing'\]; valid: models, "):
+        main([str(tmp_path), "dancing"])
     assert "models" in PICTURES and not any(tmp_path.iterdir())

@@ -8,12 +8,11 @@ at once (a temporary folder renamed into place)."""
 from __future__ import annotations
 
 import argparse
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from biomech.atomic import atomic_dir
 
 MOTION_CHOICES = ("squat", "weight_shift", "sit_to_stand", "step")
 
@@ -62,23 +61,11 @@ def cmd_stance(args: argparse.Namespace) -> int:
         cop = (res.cop, res.cop_net)
         extra, title = {}, f"{args.motion} (inverse dynamics, QP foot split, mu = {args.mu})"
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp-"))
-    try:
+    with atomic_dir(out) as tmp:
         _write_csv(tmp / "stance.csv", model, t, q, tau, W, com, cop, extra)
         _figures(tmp, model, t, W, cop, title)
         if not args.no_animation:
             _animation(tmp / "stance.html", model, t, q, W, cop, com)
-        if out.exists():
-            old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
-            os.replace(out, old / "x")
-            os.replace(tmp, out)
-            shutil.rmtree(old)
-        else:
-            os.replace(tmp, out)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
     html = "" if args.no_animation else ", stance.html"
     print(f"wrote {out.resolve() / 'stance.csv'}, ground_reactions.png, cop.png{html} ({len(t)} samples)")
     return 0

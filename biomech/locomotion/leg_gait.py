@@ -40,7 +40,7 @@ import numpy as np
 
 from biomech import leg
 from biomech.errors import InvalidInputError
-from biomech.viz.atomic import atomic_path, write_text_atomic
+from biomech.atomic import atomic_path, write_text_atomic
 
 #: walking speed (m/s), stride time (s), toe-off (fraction of the cycle)
 SPEED, STRIDE, TOE_OFF = 1.3, 1.1, 0.62

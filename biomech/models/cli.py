@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from biomech.atomic import write_text_atomic
 
 
 def register(sub) -> None:
@@ -75,10 +75,7 @@ def cmd_build(args: argparse.Namespace) -> int:
     text = biomech.models.build(args.model, height=args.height, mass=args.mass, sex=args.sex)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".urdf.tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, out)
+    write_text_atomic(out, text)
     print(out.resolve())
     return 0
 

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from biomech.errors import InvalidInputError
-from biomech.viz.atomic import atomic_path
+from biomech.atomic import atomic_path
 
 #: figure width (inches) and dots per inch of every figure
 WIDTH_IN = 7.0

@@ -15,7 +15,7 @@ from typing import Any
 
 
 from biomech.errors import InvalidInputError
-from biomech.viz.atomic import write_text_atomic
+from biomech.atomic import write_text_atomic
 from biomech.viz.drawing import draw_animation, draw_pose
 from biomech.viz.scene import CAMERA_DIRECTION, Scene, require_meshcat
 

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from biomech.errors import InvalidInputError
-from biomech.viz.atomic import atomic_path
+from biomech.atomic import atomic_path
 from biomech.viz.html import pose_html
 from biomech.viz.overlays import CenterOfMass, JointAxes
 from biomech.viz.screenshot import screenshot

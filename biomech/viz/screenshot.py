@@ -13,7 +13,7 @@ import tempfile
 from pathlib import Path
 
 from biomech.errors import InvalidInputError, MissingExtraError
-from biomech.viz.atomic import atomic_path
+from biomech.atomic import atomic_path
 
 #: the flags of FIELD-NOTES.md: software WebGL, and no background traffic to a closed network
 CHROMIUM_FLAGS = (

@@ -8,14 +8,11 @@ Q4, Q5 [N]. Row k holds the state at t_k and the control Q applied on [t_k, t_k 
 
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from biomech.errors import InvalidInputError
+from biomech.atomic import atomic_dir
 
 #: the header of trajectory.csv
 CSV_HEADER = ",".join(["t", "x_ref", "y_ref", "x_pen", "y_pen"] + [f"q{i}" for i in range(1, 6)]
@@ -98,14 +95,7 @@ def write_outputs(w, out: str | Path, baseline=None, animation: bool = True) -> 
     from biomech.writing import animation as anim
 
     out = Path(out).absolute()
-    if out.exists() and not out.is_dir():
-        raise InvalidInputError(f"--out {out} exists and is not a folder")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it private
-    try:
+    with atomic_dir(out) as tmp:
         write_csv(w, tmp / "trajectory.csv")
         figures.fig14(w, tmp / "fig14.png")
         figures.fig15(w, tmp / "fig15.png")
@@ -115,14 +105,4 @@ def write_outputs(w, out: str | Path, baseline=None, animation: bool = True) -> 
             figures.fig_compare([w, baseline], tmp / "fig_compare.png")
         if animation:
             anim.write_html(w, tmp / "animation.html")
-        old = None
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-            os.replace(out, old / out.name)
-        os.replace(tmp, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return out

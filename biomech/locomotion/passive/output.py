@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from biomech.locomotion.passive.stride import Gait
-from biomech.viz.atomic import atomic_path, write_text_atomic
+from biomech.atomic import atomic_path, write_text_atomic
 
 #: CSV columns of :func:`gait_cycle`, with their units
 COLUMNS = ("time_s", "theta_rad", "phi_rad", "thetad_rad_s", "phid_rad_s", "hip_x_m", "hip_z_m",

@@ -19,7 +19,7 @@ import numpy as np
 from biomech.errors import InfeasibleError, InvalidInputError
 from biomech.locomotion.passive.stride import Gait, find_gaits, newton, stride_map
 from biomech.locomotion.passive.walker import Walker, WalkerParams
-from biomech.viz.atomic import atomic_path
+from biomech.atomic import atomic_path
 
 
 @dataclass
