@@ -24,7 +24,7 @@ def _inertia(link):
 @pytest.mark.parametrize("height,mass,sex", SUBJECTS)
 def test_whole_body_mass_is_the_subjects(height, mass, sex):
     text = biomech.models.build("body", height=height, mass=mass, sex=sex)
-    total = sum(float(link.find("inertial/mass").get("value")) for link in _links(text) if link.find("inertial") is not None)
+    total = sum(float(link.find("inertial/mass").get("value")) for link in _links(text))
     assert total == pytest.approx(mass, rel=1e-12)
 
 
@@ -55,9 +55,8 @@ def test_model_mass_is_the_sum_of_the_segments_it_carries(name):
 @pytest.mark.parametrize("height,mass,sex", SUBJECTS[:2])
 def test_every_inertia_is_physically_valid(name, height, mass, sex):
     for link in _links(biomech.models.build(name, height=height, mass=mass, sex=sex)):
-        if link.find("inertial") is None:
-            continue
-        assert float(link.find("inertial/mass").get("value")) > 0
+        if float(link.find("inertial/mass").get("value")) == 0.0:
+            continue  # a massless virtual link or a frame: zero inertia written explicitly
         J = _inertia(link)
         assert np.all(np.linalg.eigvalsh(J) > 0), link.get("name")
         a, b, c = np.diag(J)

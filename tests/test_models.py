@@ -68,13 +68,17 @@ def test_named_frames_and_visual_geometry(name):
         m.frame_id(frame)
     root = ET.parse(m.urdf_path).getroot()
     for link in root.iter("link"):
-        if link.find("inertial") is not None:  # every body with mass is drawn, with a real size
+        if _mass(link) > 0:  # every body with mass is drawn, with a real size
             geoms = link.findall("visual/geometry/*")
             assert geoms, link.get("name")
             for g in geoms:
                 sizes = [float(x) for k, v in g.attrib.items() for x in v.split()]
                 assert min(sizes) > 0.002, (link.get("name"), g.attrib)
-    assert len(m.visual.geometryObjects) >= sum(1 for link in root.iter("link") if link.find("inertial") is not None)
+    assert len(m.visual.geometryObjects) >= sum(1 for link in root.iter("link") if _mass(link) > 0)
+
+
+def _mass(link) -> float:
+    return float(link.find("inertial/mass").get("value"))
 
 
 def _mujoco(name):
@@ -104,6 +108,31 @@ def test_mujoco_mass_matrix_and_gravity_agree_with_pinocchio(name, rng):
         assert_close(md.qfrc_bias[perm], dyn.gravity(m, q), DYNAMICS_REL, what=f"{name} g")
         worst = max(worst, np.max(np.abs(M[np.ix_(perm, perm)] - M_pin)) / np.max(np.abs(M_pin)))
     print(f"{name}: MuJoCo vs Pinocchio, max relative M error {worst:.2e}")
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_pybullet_mass_matrix_and_gravity_agree_with_pinocchio(name, rng):
+    """PyBullet reads the same file (inertia from the file; every link, also a massless virtual
+    one, carries an explicit <inertial>, else PyBullet would give it 1 kg)."""
+    pybullet = pytest.importorskip("pybullet")
+    m = biomech.load(name)
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        body = pybullet.loadURDF(str(m.urdf_path), useFixedBase=True, flags=pybullet.URDF_USE_INERTIA_FROM_FILE,
+                                 physicsClientId=client)
+        pybullet.setGravity(0, 0, -9.81, physicsClientId=client)
+        infos = [pybullet.getJointInfo(body, j, physicsClientId=client) for j in range(pybullet.getNumJoints(body, physicsClientId=client))]
+        order = [i[1].decode() for i in sorted(infos, key=lambda i: i[3]) if i[2] != pybullet.JOINT_FIXED]
+        perm = [order.index(n) for n in m.joint_names]
+        for _ in range(5):
+            q = m.random_q(rng)
+            qb = [float(q[m.joint_index(n)]) for n in order]
+            M = np.array(pybullet.calculateMassMatrix(body, qb, physicsClientId=client))
+            g = np.array(pybullet.calculateInverseDynamics(body, qb, [0.0] * len(qb), [0.0] * len(qb), physicsClientId=client))
+            assert_close(M[np.ix_(perm, perm)], dyn.mass_matrix(m, q), DYNAMICS_REL, what=f"{name} M")
+            assert_close(g[perm], dyn.gravity(m, q), DYNAMICS_REL, what=f"{name} g")
+    finally:
+        pybullet.disconnect(client)
 
 
 def test_torso_arm15_limits_are_eq22_exactly():

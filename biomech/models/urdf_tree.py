@@ -79,16 +79,15 @@ class Link:
 
     def xml(self) -> str:
         out = f'  <link name="{self.name}">\n'
-        if self.mass > 0.0:
-            ixx, iyy, izz = self.inertia
-            out += (
-                "    <inertial>\n"
-                f'      <origin xyz="{vec(self.com)}" rpy="0 0 0"/>\n'
-                f'      <mass value="{num(self.mass)}"/>\n'
-                f'      <inertia ixx="{num(ixx)}" ixy="0" ixz="0" iyy="{num(iyy)}" iyz="0" '
-                f'izz="{num(izz)}"/>\n'
-                "    </inertial>\n"
-            )
+        ixx, iyy, izz = self.inertia
+        out += (
+            "    <inertial>\n"
+            f'      <origin xyz="{vec(self.com)}" rpy="0 0 0"/>\n'
+            f'      <mass value="{num(self.mass)}"/>\n'
+            f'      <inertia ixx="{num(ixx)}" ixy="0" ixz="0" iyy="{num(iyy)}" iyz="0" '
+            f'izz="{num(izz)}"/>\n'
+            "    </inertial>\n"
+        )
         for k, v in enumerate(self.visuals):
             out += v.xml(self.name, k)
         return out + "  </link>\n"

@@ -12,6 +12,11 @@
     <compiler angle="radian" discardvisual="false" fusestatic="false" boundmass="1e-14" boundinertia="1e-14"/>
   </mujoco>
   <link name="trunk">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
     <visual name="trunk_visual_0">
       <origin xyz="0 0.2254595 -0.12" rpy="0 0 0"/>
       <geometry><box size="0.2 0.450919 0.3"/></geometry>
@@ -19,8 +24,18 @@
     </visual>
   </link>
   <link name="shoulder_abduction_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
   </link>
   <link name="shoulder_flexion_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
   </link>
   <link name="upper_arm">
     <inertial>
@@ -35,6 +50,11 @@
     </visual>
   </link>
   <link name="elbow_flexion_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
   </link>
   <link name="forearm">
     <inertial>
@@ -49,6 +69,11 @@
     </visual>
   </link>
   <link name="wrist_flexion_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
   </link>
   <link name="hand">
     <inertial>
@@ -63,6 +88,11 @@
     </visual>
   </link>
   <link name="palm">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
   </link>
   <joint name="shoulder_abduction" type="revolute">
     <parent link="trunk"/>

@@ -12,6 +12,11 @@
     <compiler angle="radian" discardvisual="false" fusestatic="false" boundmass="1e-14" boundinertia="1e-14"/>
   </mujoco>
   <link name="trunk">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
     <visual name="trunk_visual_0">
       <origin xyz="-0.1 0 0" rpy="0 0 0"/>
       <geometry><box size="0.2 0.3 0.1"/></geometry>
@@ -79,6 +84,11 @@
     </visual>
   </link>
   <link name="pen">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
     <visual name="pen_visual_0">
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.003"/></geometry>
