@@ -100,3 +100,16 @@ def test_standing_body_is_as_tall_as_the_subject(height, mass, sex):
 def test_bad_subject_is_rejected(kwargs, match):
     with pytest.raises(SubjectError, match=match):
         biomech.models.build("arm7", **kwargs)
+
+
+@pytest.mark.parametrize("name,rel", [("forearm", 0.06), ("thigh", 0.02), ("shank", 0.02), ("foot", 0.03)])
+def test_model_lengths_agree_with_winters_independent_table(name, rel):
+    """The lengths the models use (de Leva) against Winter's (Dempster) table, where both
+    measure the same endpoints; the body's thigh and shank are measured on the built model."""
+    assert an.length(an.Subject(), name) / an.Subject().height == pytest.approx(an.WINTER_SEGMENT_LENGTHS[name], rel=rel)
+    if name in ("thigh", "shank"):
+        m = biomech.load("body")
+        q = m.neutral()
+        ends = {"thigh": ("r_thigh", "r_shank"), "shank": ("r_shank", "r_foot")}[name]
+        p0, p1 = (biomech.dynamics.frame_placement(m, q, f).translation for f in ends)
+        assert np.linalg.norm(p1 - p0) / 1.741 == pytest.approx(an.WINTER_SEGMENT_LENGTHS[name], rel=rel)

@@ -82,6 +82,14 @@ WINTER_LENGTHS = {
     "hip_width": 0.191,
 }
 
+#: Winter (Dempster data), segment lengths as fractions of stature: an independent second source
+#: for the de Leva lengths the models use (Winter's hand runs to the finger tip, de Leva's to
+#: MET3, and his upper arm starts at the acromion, so those two are not comparable)
+WINTER_SEGMENT_LENGTHS = {
+    "upper_arm": 0.186, "forearm": 0.146, "hand": 0.108, "thigh": 0.245, "shank": 0.246,
+    "foot": 0.152,
+}  # fmt: skip
+
 #: de Leva's reference subjects (his Table 1): stature m, mass kg
 REFERENCE_SUBJECT = {"male": (1.741, 73.0), "female": (1.735, 61.9)}
 
