@@ -18,22 +18,48 @@ from __future__ import annotations
 
 import numpy as np
 
-from biomech.writing.dp import min_norm
+from biomech.writing.dp import floats, inside, min_norm
 
 #: default null-space damping of the baseline, 1/s
 KN_NULL = 20.0
+
+
+def baseline_qdd(J, A, qd, rdd_cmd, K_n: float = KN_NULL, lim_lo=None, lim_hi=None,
+                 n_b: int = 2) -> tuple[list, tuple]:
+    """qdd (n,) of the pseudo-inverse baseline at one state and the active limit rows, on Python
+    floats: J (2, n), A (2,), qd (n,), rdd_cmd (2,) m/s^2, lim_lo, lim_hi (n - n_b,) barrier bounds
+    on the redundant joints' accelerations or None. qdd = y - c with c = K_n qd and y the
+    min-norm solution of J y = r''_cmd - A + J c (closed form J^T (J J^T)^-1 (...); the active-set
+    QP of :func:`biomech.writing.dp.min_norm` when a bound is violated)."""
+    c = [K_n * v for v in qd]
+    jx, jy = J
+    b_x = rdd_cmd[0] - A[0] + sum([a * b for a, b in zip(jx, c)])
+    b_y = rdd_cmd[1] - A[1] + sum([a * b for a, b in zip(jy, c)])
+    s_xx = sum([a * a for a in jx])                              # J J^T = [[s_xx, s_xy], [s_xy, s_yy]]
+    s_xy = sum([a * b for a, b in zip(jx, jy)])
+    s_yy = sum([b * b for b in jy])
+    det = s_xx * s_yy - s_xy * s_xy
+    l_x, l_y = (s_yy * b_x - s_xy * b_y) / det, (s_xx * b_y - s_xy * b_x) / det
+    y = [a * l_x + b * l_y for a, b in zip(jx, jy)]
+    active: tuple = ()
+    if lim_lo is not None:
+        c_r = c[n_b:]
+        lo = [low + ci for low, ci in zip(lim_lo, c_r)]
+        hi = [high + ci for high, ci in zip(lim_hi, c_r)]
+        if not inside(y[n_b:], lo, hi):
+            G = np.eye(len(qd))[n_b:]
+            y, active = min_norm(np.array(J), np.array([b_x, b_y]), G, np.array(lo), np.array(hi))
+            y = y.tolist()
+    return [a - b for a, b in zip(y, c)], active
 
 
 def baseline_control(M: np.ndarray, Q_0: np.ndarray, J: np.ndarray, A: np.ndarray, qd: np.ndarray,
                      rdd_cmd: np.ndarray, K_n: float = KN_NULL, lim_lo=None, lim_hi=None,
                      n_b: int = 2) -> tuple[np.ndarray, tuple]:
     """Q (n,) of the pseudo-inverse baseline at one state and the active limit rows: M, J, A, Q_0
-    as in :class:`biomech.writing.simulate.ArmState`, qd (n,), rdd_cmd (2,) m/s^2, lim_lo, lim_hi
-    (n - n_b,) barrier bounds on the redundant joints' accelerations or None."""
-    c = K_n * qd
-    if lim_lo is None:
-        y, active = min_norm(J, rdd_cmd - A + J @ c)
-    else:
-        G = np.eye(len(qd))[n_b:]
-        y, active = min_norm(J, rdd_cmd - A + J @ c, G, lim_lo + c[n_b:], lim_hi + c[n_b:])
-    return M @ (y - c) + Q_0, active
+    as in :class:`biomech.writing.simulate.ArmState` (arrays), qd (n,), rdd_cmd (2,) m/s^2, lim_lo,
+    lim_hi (n - n_b,) barrier bounds on the redundant joints' accelerations or None;
+    Q = M qdd + Q_0 with qdd of :func:`baseline_qdd`."""
+    qdd, active = baseline_qdd(floats(J), floats(A), floats(qd), floats(rdd_cmd), K_n, floats(lim_lo),
+                               floats(lim_hi), n_b)
+    return M @ np.array(qdd) + Q_0, active

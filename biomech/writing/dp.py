@@ -100,46 +100,31 @@ ALPHA_LIMIT, DELTA_LIMIT = 100.0, 2e-4
 @dataclass(frozen=True)
 class DPStep:
     """The DP quantities at one instant: Q (n,) the total control fed to the arm, Q_b, Q_r,
-    Qbar_0 (n,), qdd_r_opt (n_r,) the redundant acceleration (eq. 36; for "dp" it is also the
-    arm's true qdd_r, saturated where a limit binds), active (tuple of (joint, +1 upper / -1
-    lower) limit rows that bind)."""
+    Qbar_0 (n,), qdd (n,) the arm's acceleration under Q, qdd_r_opt (n_r,) the redundant
+    acceleration (eq. 36; for "dp" it is also the arm's true qdd_r, saturated where a limit
+    binds), active (tuple of (joint, +1 upper / -1 lower) limit rows that bind)."""
 
     Q: np.ndarray
     Q_b: np.ndarray
     Q_r: np.ndarray
     Qbar_0: np.ndarray
+    qdd: np.ndarray
     qdd_r_opt: np.ndarray
     active: tuple
 
 
-def inv2(S: np.ndarray) -> np.ndarray:
-    """Inverse of a 2x2 matrix (closed form; numpy's inv costs more than the whole formula)."""
-    a, b, c, d = S.ravel().tolist()
-    det = a * d - b * c
-    return np.array([[d / det, -b / det], [-c / det, a / det]])
-
-
-def inv3_sym(W: np.ndarray) -> np.ndarray:
-    """Inverse of a symmetric 3x3 matrix by its adjugate."""
-    (a, b, c), (_, d, e), (_, _, f) = W.tolist()
-    A, B, C = d * f - e * e, c * e - b * f, b * e - c * d
-    det = a * A + b * B + c * C
-    return np.array([[A, B, C], [B, a * f - c * c, b * c - a * e], [C, b * c - a * e, a * d - b * b]]) / det
-
-
 def pinv_rows(A: np.ndarray) -> np.ndarray:
     """A^T (A A^T)^-1 for a full-row-rank A (m, n), m <= n: eq. (35)."""
-    if len(A) == 2:
-        return A.T @ inv2(A @ A.T)
     return A.T @ np.linalg.inv(A @ A.T)
 
 
-def limit_bounds(q: np.ndarray, qd: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                 alpha: float = ALPHA_LIMIT, delta: float = DELTA_LIMIT) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper barrier bounds on qdd_j for joints with values q, qd and limits (an
-    infinite limit gives an infinite bound)."""
-    d = 2 * alpha * qd
-    return alpha**2 * (lower + delta - q) - d, alpha**2 * (upper - delta - q) - d
+def limit_bounds(q, qd, lower, upper, alpha: float = ALPHA_LIMIT, delta: float = DELTA_LIMIT,
+                 ) -> tuple[list, list]:
+    """Lower and upper barrier bounds on qdd_j (lists of floats) for joints with values q, qd and
+    limits lower, upper (sequences of floats; an infinite limit gives an infinite bound)."""
+    a2, a1 = alpha * alpha, 2 * alpha
+    return ([a2 * (lo + delta - x) - a1 * v for x, v, lo in zip(q, qd, lower)],
+            [a2 * (hi - delta - x) - a1 * v for x, v, hi in zip(q, qd, upper)])
 
 
 def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=None, hi=None,
@@ -148,7 +133,7 @@ def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=N
     rows as (row, +1 upper / -1 lower). Exact: closed form (eq. 34-35) when no bound is violated,
     else the active set whose KKT multipliers have the right signs."""
     u = pinv_rows(Aeq) @ beq
-    if G is None or _inside(G @ u, lo, hi):
+    if G is None or inside((G @ u).tolist(), lo, hi):
         return u, ()
     n_eq, n = Aeq.shape
     for size in range(1, min(len(G), n - n_eq) + 1):
@@ -160,18 +145,72 @@ def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=N
                 A = np.vstack([Aeq, G[list(act)]])
                 lam = np.linalg.solve(A @ A.T, np.concatenate([beq, bnd]))
                 v = A.T @ lam
-                if np.all(lam[n_eq:] * -np.array(signs) >= -1e-12) and _inside(G @ v, lo, hi, 1e-9):
+                if np.all(lam[n_eq:] * -np.array(signs) >= -1e-12) and inside((G @ v).tolist(), lo, hi, 1e-9):
                     return v, tuple(zip(act, signs))
     raise InfeasibleError("no joint-limit active set satisfies the pen constraint (32) and the barrier bounds; the letter cannot be written inside the joint limits from this state")
 
 
-def _inside(y, lo, hi, rtol=1e-12) -> bool:
-    """lo <= y <= hi row-wise, to rtol (1 + |y|); on Python floats (a few entries)."""
-    for a, low, high in zip(y.tolist(), lo.tolist(), hi.tolist()):
+def floats(x):
+    """x (array-like) as (nested) lists of Python floats, None as None."""
+    return None if x is None else np.asarray(x, dtype=float).tolist()
+
+
+def inside(y, lo, hi, rtol=1e-12) -> bool:
+    """lo <= y <= hi row-wise, to rtol (1 + |y|); on sequences of a few floats."""
+    for a, low, high in zip(y, lo, hi):
         tol = rtol * (1 + abs(a))
         if a < low - tol or a > high + tol:
             return False
     return True
+
+
+def _cross(a, b) -> tuple[float, float, float]:
+    """a x b of two 3-vectors (sequences of floats)."""
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+def consistent_qdd(M, J, A, a_b, rdd_cmd, qdd_r0=(0.0, 0.0, 0.0), lim_lo=None, lim_hi=None,
+                   ) -> tuple[list, list, tuple]:
+    """The arm's acceleration qdd (n,) under the consistent optimum (method "dp"), its redundant
+    part qdd_r (n_r,) (eq. 36, saturated where a limit binds) and the active limit rows, on Python
+    floats: M (n, n), J (2, n), A (2,), a_b (2,), rdd_cmd (2,), qdd_r0, lim_lo, lim_hi (3,) as in
+    :func:`dp_step`; n_b = 2, n_r = 3.
+
+    Null-space form. With qdd_b = a_b, eq. (32) reads J_r qdd_r = r''_cmd - A - J_b a_b; its
+    solutions are qdd_r = qdd_r0 + p + s n, with n = J_r[0] x J_r[1] spanning the null space of
+    J_r (2, 3) and p = J_r^T (J_r J_r^T)^-1 e, e = r''_cmd - A - J_b a_b - J_r qdd_r0, the one
+    normal to n: p = (e_x (J_r[1] x n) + e_y (n x J_r[0])) / |n|^2. The criterion 1/2 (qdd_r -
+    qdd_r0)^T W (qdd_r - qdd_r0) = 1/2 |M_r (p + s n)|^2 (eq. 29, W = M_r^T M_r) is least at
+    s = -(M_r p . M_r n) / |M_r n|^2: the same optimum as the reduced form qdd_r0 + W^-1 J_r^T
+    (J_r W^-1 J_r^T)^-1 e, without forming W or any inverse. Saturation: see the module
+    docstring."""
+    (jx0, jx1, *jx_r), (jy0, jy1, *jy_r) = J
+    rhs_x = rdd_cmd[0] - A[0] - jx0 * a_b[0] - jx1 * a_b[1]
+    rhs_y = rdd_cmd[1] - A[1] - jy0 * a_b[0] - jy1 * a_b[1]
+    e_x = rhs_x - sum([a * b for a, b in zip(jx_r, qdd_r0)])
+    e_y = rhs_y - sum([a * b for a, b in zip(jy_r, qdd_r0)])
+    n = _cross(jx_r, jy_r)
+    nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
+    bn, na = _cross(jy_r, n), _cross(n, jx_r)
+    p = [(e_x * b + e_y * c) / nn for b, c in zip(bn, na)]
+    pMn = nMn = 0.0                                             # (M_r p) . (M_r n), |M_r n|^2
+    for row in M:
+        m_p = row[2] * p[0] + row[3] * p[1] + row[4] * p[2]
+        m_n = row[2] * n[0] + row[3] * n[1] + row[4] * n[2]
+        pMn += m_p * m_n
+        nMn += m_n * m_n
+    s = -pMn / nMn
+    qdd_r = [x + y + s * z for x, y, z in zip(qdd_r0, p, n)]
+    if lim_lo is None or inside(qdd_r, lim_lo, lim_hi):
+        return [a_b[0], a_b[1], *qdd_r], qdd_r, ()
+    # a limit binds: saturate, and hand the excess pen acceleration to shoulder and elbow
+    qdd_c = [min(max(x, low), high) for x, low, high in zip(qdd_r, lim_lo, lim_hi)]
+    active = tuple((i, 1 if x > high else -1) for i, (x, c, high) in enumerate(zip(qdd_r, qdd_c, lim_hi)) if c != x)
+    d = [x - c for x, c in zip(qdd_r, qdd_c)]
+    dx = jx_r[0] * d[0] + jx_r[1] * d[1] + jx_r[2] * d[2]
+    dy = jy_r[0] * d[0] + jy_r[1] * d[1] + jy_r[2] * d[2]
+    det = jx0 * jy1 - jx1 * jy0                                  # d_b = J_b^-1 J_r (qdd_r,opt - qdd_r)
+    return [a_b[0] + (jy1 * dx - jx1 * dy) / det, a_b[1] + (jx0 * dy - jy0 * dx) / det, *qdd_c], qdd_c, active
 
 
 def constraint_rows(Minv: np.ndarray, J: np.ndarray, A: np.ndarray, M_b: np.ndarray, a_b: np.ndarray,
@@ -194,29 +233,18 @@ def dp_step(M: np.ndarray, Q_0: np.ndarray, J: np.ndarray, A: np.ndarray, Q_b: n
     acceleration; rdd_cmd (2,) m/s^2; lim_lo, lim_hi (n_r,) barrier bounds on qdd_r or None;
     ``consistent``: also impose the basic rows of eq. (30) (see the module docstring); qdd_r0
     (n_r,): the self-motion target of the consistent criterion 1/2 (qdd_r - qdd_r0)^T W (qdd_r -
-    qdd_r0) (None: 0, the paper's eq. 29). The consistent optimum is computed in its reduced form
-    qdd_r = qdd_r0 + W^-1 J_r^T (J_r W^-1 J_r^T)^-1 (r''_cmd - A - J_b a_b - J_r qdd_r0),
-    u = M_r qdd_r; the tests check it against the stacked form and a QP solver.
+    qdd_r0) (None: 0, the paper's eq. 29). The consistent optimum is :func:`consistent_qdd` (its
+    null-space form; n_b = 2, n_r = 3), u = M [qdd - E_b a_b]; the tests check it against the
+    stacked form and a QP solver.
     """
     M_b, M_r = M[:, :n_b], M[:, n_b:]
     Qbar_0 = Q_b - M_b @ a_b - Q_0                              # eq. (30)
-    active: tuple = ()
     if consistent:
-        J_b, J_r = J[:, :n_b], J[:, n_b:]
-        P = inv3_sym(M_r.T @ M_r) @ J_r.T if M_r.shape[1] == 3 else np.linalg.solve(M_r.T @ M_r, J_r.T)
-        rhs = rdd_cmd - A - J_b @ a_b
-        if qdd_r0 is None:
-            qdd_r = P @ (inv2(J_r @ P) @ rhs)
-        else:
-            qdd_r = qdd_r0 + P @ (inv2(J_r @ P) @ (rhs - J_r @ qdd_r0))
-        u = M_r @ qdd_r
-        if lim_lo is not None and not _inside(qdd_r, lim_lo, lim_hi):
-            # a limit binds: saturate, and hand the excess pen acceleration to shoulder and elbow
-            qdd_c = np.clip(qdd_r, lim_lo, lim_hi)
-            d_b = inv2(J_b) @ (J_r @ (qdd_r - qdd_c))
-            active = tuple((int(i), 1 if qdd_r[i] > lim_hi[i] else -1) for i in np.flatnonzero(qdd_c != qdd_r))
-            qdd_r = qdd_c
-            u = M_b @ d_b + M_r @ qdd_r
+        qdd, qdd_r, active = consistent_qdd(floats(M), floats(J), floats(A), floats(a_b), floats(rdd_cmd),
+                                            (0.0, 0.0, 0.0) if qdd_r0 is None else floats(qdd_r0),
+                                            floats(lim_lo), floats(lim_hi))
+        qdd, qdd_r = np.array(qdd), np.array(qdd_r)
+        Q = M @ qdd + Q_0                                       # = Q_b + Q_r,opt
     else:
         Minv = np.linalg.inv(M)
         Aeq, beq = constraint_rows(Minv, J, A, M_b, a_b, rdd_cmd, False, n_b)
@@ -225,5 +253,8 @@ def dp_step(M: np.ndarray, Q_0: np.ndarray, J: np.ndarray, A: np.ndarray, Q_b: n
         else:
             u, active = min_norm(Aeq, beq, Minv[n_b:], lim_lo, lim_hi)
         qdd_r = np.linalg.solve(M_r.T @ M_r, M_r.T @ u)         # eq. (36)
-    Q_r = u - Qbar_0                                            # eq. (34)
-    return DPStep(Q_b + Q_r, Q_b, Q_r, Qbar_0, qdd_r, active)
+        Q = Q_b + u - Qbar_0
+        qdd = Minv @ u
+        qdd[:n_b] += a_b                                        # E_b a_b + M^-1 (Qbar_0 + Q_r)
+    Q_r = Q - Q_b                                               # eq. (34)
+    return DPStep(Q, Q_b, Q_r, Qbar_0, qdd, qdd_r, active)

@@ -6,12 +6,18 @@ Integrator and step (our choice): RK4, h = ``DT`` = 2 ms. Because Q is constant 
 recorded sequence Q_k fed again to ABA from q(0) reproduces the motion with any accurate integrator
 (the test does it with scipy's DOP853); the pen error with respect to the prescribed letter comes
 only from the controller (its PD drift correction) and the hold, not from the bookkeeping.
+
+Cost of one step (what bounds the real-time factor): one Pinocchio pass for the controller
+(``computeAllTerms``: M, C + G, the joint Jacobians and the kinematics at qdd = 0, from which the
+pen's J, A and r are read) and three ABA calls. The first RK4 stage is not an ABA call: every
+controller returns the acceleration qdd it commands with Q = M qdd + C + G, and ABA(q, qd, Q) = qdd
+(to rounding), so a1 = qdd. The controllers' small-matrix arithmetic runs on Python floats (nested
+lists), which is cheaper than numpy's per-call cost at these sizes (n = 5).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -22,55 +28,70 @@ DT = 0.002
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
-@lru_cache(maxsize=4)
-def _masks(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Upper-triangle masks (with and without the diagonal) as float matrices."""
-    return np.triu(np.ones((n, n))), np.triu(np.ones((n, n)), 1)
+class ArmState(NamedTuple):
+    """Dynamics and pen kinematics at (q, qd), as (nested) lists of floats: M (n, n) the mass
+    matrix, Q_0 = C + G (n,), J (2, n) the pen Jacobian in the plane, A = Jd qd (2,), r (2,) pen
+    position, rd = J qd (2,) pen velocity. SI units."""
 
-
-@dataclass
-class ArmState:
-    """Dynamics and pen kinematics at (q, qd): M (n, n), Q_0 = C + G (n,), J (2, n) pen
-    Jacobian in the plane, A = Jd qd (2,), r (2,) pen position, rd (2,) pen velocity. SI units."""
-
-    M: np.ndarray
-    Q_0: np.ndarray
-    J: np.ndarray
-    A: np.ndarray
-    r: np.ndarray
-    rd: np.ndarray
+    M: list
+    Q_0: list
+    J: list
+    A: list
+    r: list
+    rd: list
 
 
 def arm_state(pm: pin.Model, data: pin.Data, fid: int, q: np.ndarray, qd: np.ndarray) -> ArmState:
-    """:class:`ArmState` from Pinocchio: forward kinematics at qdd = 0 (frame placement and
-    classical acceleration A), CRBA (upper triangle, mirrored), nonlinear effects, frame
-    Jacobian."""
-    pin.forwardKinematics(pm, data, q, qd, np.zeros(pm.nv))
-    r = pin.updateFramePlacement(pm, data, fid).translation[:2].copy()
-    A = pin.getFrameClassicalAcceleration(pm, data, fid, _LWA).linear[:2].copy()
-    U = pin.crba(pm, data, q)
-    up, strict = _masks(pm.nv)
-    M = U * up + (U * strict).T
-    Q_0 = pin.nonLinearEffects(pm, data, q, qd).copy()
-    J = pin.computeFrameJacobian(pm, data, q, fid, _LWA)[:2]
-    return ArmState(M, Q_0, J, A, r, J @ qd)
+    """:class:`ArmState` from one Pinocchio pass: ``computeAllTerms`` (CRBA - both triangles of M
+    -, nonlinear effects, joint Jacobians, forward kinematics with qdd = 0), then the pen frame's
+    placement, Jacobian and classical acceleration (A) read from it."""
+    pin.computeAllTerms(pm, data, q, qd)
+    J = pin.getFrameJacobian(pm, data, fid, _LWA)[:2].tolist()
+    r = pin.updateFramePlacement(pm, data, fid).translation[:2].tolist()
+    A = pin.getFrameClassicalAcceleration(pm, data, fid, _LWA).linear[:2].tolist()
+    v = qd.tolist()
+    rd = [sum([a * b for a, b in zip(row, v)]) for row in J]
+    return ArmState(data.M.tolist(), data.nle.tolist(), J, A, r, rd)
 
 
-def rk4_step(pm: pin.Model, data: pin.Data, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
-             h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One classical RK4 step of qdd = ABA(q, qd, Q) with Q held constant (q is a vector space:
-    revolute and prismatic joints only), written in its Nystrom form for a second-order system,
-    q+ = q + h qd + h^2/6 (a1 + a2 + a3), qd+ = qd + h/6 (a1 + 2 a2 + 2 a3 + a4). Returns q+, qd+
-    and a1 = ABA(q, qd, Q), the acceleration at the start of the step."""
-    hh = 0.5 * h
-    hq = q + h * qd
-    a1 = pin.aba(pm, data, q, qd, Q)
-    a2 = pin.aba(pm, data, q + hh * qd, qd + hh * a1, Q)
-    v3 = qd + hh * a2
-    a3 = pin.aba(pm, data, q + hh * qd + (hh * hh) * a1, v3, Q)
-    a4 = pin.aba(pm, data, hq + (h * hh) * a2, qd + h * a3, Q)
-    s = a1 + a2 + a3
-    return hq + (h * h / 6) * s, qd + (h / 6) * (s + a2 + a3 + a4), a1
+def inverse_dynamics(st: ArmState, qdd) -> np.ndarray:
+    """Q = M qdd + Q_0 (n,) of eq. (25) at the state ``st`` for the acceleration qdd (n,)."""
+    return np.dot(st.M, qdd) + st.Q_0
+
+
+class RK4:
+    """Classical RK4 of qdd = ABA(q, qd, Q) with Q held over a step h (q is a vector space:
+    revolute and prismatic joints only), in its Nystrom form for a second-order system:
+
+        a1 = ABA(q, qd),  a2 = ABA(q + h/2 qd, qd + h/2 a1),
+        a3 = ABA(q + h/2 qd + h^2/4 a1, qd + h/2 a2),  a4 = ABA(q + h qd + h^2/2 a2, qd + h a3),
+        q+ = q + h qd + h^2/6 (a1 + a2 + a3),  qd+ = qd + h/6 (a1 + 2 a2 + 2 a3 + a4).
+
+    Every stage state and the result are linear combinations of the rows of Z = [q; qd; a1; a2;
+    a3; a4]: one small matrix product each (the coefficient rows below), not a dozen vector
+    operations. a1 is given by the caller (the controller's qdd)."""
+
+    def __init__(self, pm: pin.Model, data: pin.Data, h: float):
+        self.pm, self.data = pm, data
+        hh = 0.5 * h
+        self.stages = (np.array([[1, hh, 0], [0, 1, hh]]),
+                       np.array([[1, hh, hh * hh, 0], [0, 1, 0, hh]]),
+                       np.array([[1, h, 0, h * hh, 0], [0, 1, 0, 0, h]]))
+        self.final = np.array([[1, h, h * h / 6, h * h / 6, h * h / 6, 0],
+                               [0, 1, h / 6, h / 3, h / 3, h / 6]])
+        self.Z = np.zeros((6, pm.nv))
+        self.X = np.empty((2, pm.nv))
+
+    def step(self, x: np.ndarray, a1, Q: np.ndarray, out: np.ndarray) -> None:
+        """x = [q; qd] (2, n) at t_k, a1 = ABA(q, qd, Q) (n,), Q (n,) held: writes [q+; qd+]
+        (2, n) at t_k + h into ``out``."""
+        Z, X = self.Z, self.X
+        Z[:2] = x
+        Z[2] = a1
+        for i, C in enumerate(self.stages):
+            np.dot(C, Z[: 3 + i], out=X)
+            Z[3 + i] = pin.aba(self.pm, self.data, X[0], X[1], Q)
+        np.dot(self.final, Z, out=out)
 
 
 def pen_positions(model, q: np.ndarray, frame: str = "pen") -> np.ndarray:

@@ -25,12 +25,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
 from biomech.errors import InvalidInputError, UnreachableError
 from biomech.writing import baseline, dp, letters, smoothing
 from biomech.writing.basic import N_B, BasicArm, basic_forces
-from biomech.writing.simulate import DT, arm_state, rk4_step
+from biomech.writing.simulate import DT, RK4, arm_state, inverse_dynamics
 
 #: the paper's rest pose q(0)
 Q0 = np.array([np.pi / 4, np.pi / 2, 0.0, 0.0, 0.0])
@@ -66,8 +65,9 @@ class Plan:
 
 @dataclass
 class Writing:
-    """A run: the plan, the method ("dp" or "pinv"), and on the grid (N,) the state q, qd, the
-    acceleration qdd under the applied control (N, n), the control Q (N, n) applied on
+    """A run: the plan, the method ("dp", "dp34" or "pinv"), and on the grid (N,) the state q, qd,
+    the acceleration qdd under the applied control (N, n) (the method's commanded qdd; Q = M qdd +
+    C + G, so it is ABA(q_k, qd_k, Q_k) to rounding), the control Q (N, n) applied on
     [t_k, t_k + h) (Q_b, Q_r its split, Q_r = Q - Q_b for the baseline), qdd_r_opt (N, n_r) of
     eq. (36) (NaN for the baseline), the pen position (N, 2) and the number of steps with an
     active joint-limit barrier."""
@@ -126,7 +126,13 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
     baseline, :mod:`biomech.writing.baseline`). ``progress``: a callable taking the number of steps
     done since the last call (e.g. ``tqdm.update``), called every 100 steps. Gains: PD on the pen
     error, PD of the basic configuration toward q_b,s, self-motion of the redundancy toward
-    q_r(0) (method "dp" only; (0, 0) gives the paper's eq. 29 exactly)."""
+    q_r(0) (method "dp" only; (0, 0) gives the paper's eq. 29 exactly).
+
+    Every step: the arm state (:func:`biomech.writing.simulate.arm_state`), the commanded pen
+    acceleration r''_cmd, the method's acceleration qdd and control Q = M qdd + C + G held on
+    [t_k, t_k + h), one RK4 step whose first stage is qdd. The total control Q of "dp" and "dp34"
+    does not depend on Q_b (Q_b + Q_r,opt = M_b a_b + Q_0 + u, eq. 34), so the split Q_r = Q - Q_b
+    is taken once, after the loop."""
     if method not in METHODS:
         raise InvalidInputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     model = plan.model
@@ -137,53 +143,60 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
     kp, kd = gains_pen
     kpb, kdb = gains_basic
     kps, kds = gains_self
-    lower, upper = model.lower[N_B:], model.upper[N_B:]
-    q = np.empty((N, n))
-    qd = np.empty((N, n))
-    Q = np.empty((N, n))
-    Q_r = np.empty((N, n))
-    qdd = np.empty((N, n))     # ABA(q_k, qd_k, Q_k): the first RK4 stage
-    qdd_r_opt = np.full((N, n - N_B), np.nan)
-    pen = np.empty((N, 2))
-    q[0], qd[0] = plan.q0, 0.0
+    lower, upper = model.lower[N_B:].tolist(), model.upper[N_B:].tolist()
+    X = np.empty((N, 2, n))    # [q; qd] at t_k
+    X[0, 0], X[0, 1] = plan.q0, 0.0
+    Q, qdd, qdd_r_opt, pen = [], [], [], []
     limit_steps = 0
     # feed-forward held over [t_k, t_k + h): the mean prescribed acceleration on the step;
     # the known parts of rdd_cmd = rdd_ff + K_d (rd_ref - rd) + K_p (r_ref - r) and of a_b,
     # qdd_r0 are summed once, outside the loop
     rdd_ff = np.vstack([np.diff(plan.rd_ref, axis=0) / h, plan.rdd_ref[-1:]])
     qdd_ff = np.vstack([np.diff(plan.qd_bs, axis=0) / h, plan.qdd_bs[-1:]])
-    c_pen = rdd_ff + kd * plan.rd_ref + kp * plan.r_ref
-    c_b = qdd_ff + kdb * plan.qd_bs + kpb * plan.q_bs
-    c_self = kps * plan.q0[N_B:]
+    c_pen = (rdd_ff + kd * plan.rd_ref + kp * plan.r_ref).tolist()
+    c_b = (qdd_ff + kdb * plan.qd_bs + kpb * plan.q_bs).tolist()
+    c_self = (kps * plan.q0[N_B:]).tolist()
     self_motion = method == "dp" and bool(kps or kds)
-    Q_b = plan.Q_b
+    no_self = [0.0] * (n - N_B)
+    nan_r = [np.nan] * (n - N_B)
+    rk4 = RK4(pm, data, h)
     for k in range(N):
-        qk, vk = q[k], qd[k]
-        st = arm_state(pm, data, fid, qk, vk)
-        pen[k] = st.r
-        rdd_cmd = c_pen[k] - kd * st.rd - kp * st.r
+        x = X[k]
+        st = arm_state(pm, data, fid, x[0], x[1])
+        qk, vk = x.tolist()
+        (cx, cy), (rx, ry), (vx, vy) = c_pen[k], st.r, st.rd
+        rdd_cmd = (cx - kd * vx - kp * rx, cy - kd * vy - kp * ry)
         lo = hi = None
         if limits:
             lo, hi = dp.limit_bounds(qk[N_B:], vk[N_B:], lower, upper)
-        if method != "pinv":
-            a_b = c_b[k] - kdb * vk[:N_B] - kpb * qk[:N_B]
-            qdd_r0 = c_self - kds * vk[N_B:] - kps * qk[N_B:] if self_motion else None
-            s = dp.dp_step(st.M, st.Q_0, st.J, st.A, Q_b[k], a_b, rdd_cmd, lo, hi,
-                           method == "dp", qdd_r0, N_B)
-            Q[k], Q_r[k], qdd_r_opt[k] = s.Q, s.Q_r, s.qdd_r_opt
-            limit_steps += bool(s.active)
+        if method == "dp":
+            a_b = [c - kdb * v - kpb * q for c, v, q in zip(c_b[k], vk, qk)]
+            qdd_r0 = [c - kds * v - kps * q for c, v, q in zip(c_self, vk[N_B:], qk[N_B:])] if self_motion else no_self
+            qdd_k, qdd_r, active = dp.consistent_qdd(st.M, st.J, st.A, a_b, rdd_cmd, qdd_r0, lo, hi)
+            Q_k = inverse_dynamics(st, qdd_k)
+        elif method == "dp34":
+            a_b = np.array([c - kdb * v - kpb * q for c, v, q in zip(c_b[k], vk, qk)])
+            bounds = (None, None) if lo is None else (np.array(lo), np.array(hi))
+            s = dp.dp_step(np.array(st.M), np.array(st.Q_0), np.array(st.J), np.array(st.A), plan.Q_b[k],
+                           a_b, np.array(rdd_cmd), *bounds, False, None, N_B)
+            Q_k, qdd_k, qdd_r, active = s.Q, s.qdd, s.qdd_r_opt, s.active
         else:
-            Q[k], active = baseline.baseline_control(st.M, st.Q_0, st.J, st.A, vk, rdd_cmd, baseline.KN_NULL, lo, hi, N_B)
-            Q_r[k] = Q[k] - plan.Q_b[k]
-            limit_steps += bool(active)
+            qdd_k, active = baseline.baseline_qdd(st.J, st.A, vk, rdd_cmd, baseline.KN_NULL, lo, hi, N_B)
+            Q_k, qdd_r = inverse_dynamics(st, qdd_k), nan_r
+        limit_steps += bool(active)
+        Q.append(Q_k)
+        qdd.append(qdd_k)
+        qdd_r_opt.append(qdd_r)
+        pen.append(st.r)
         if k + 1 < N:
-            q[k + 1], qd[k + 1], qdd[k] = rk4_step(pm, data, qk, vk, Q[k], h)
+            rk4.step(x, qdd_k, Q_k, X[k + 1])
         if progress is not None and (k + 1) % 100 == 0:
             progress(100)
     if progress is not None and N % 100:
         progress(N % 100)
-    qdd[-1] = pin.aba(pm, data, q[-1], qd[-1], Q[-1])
-    return Writing(plan, method, q, qd, qdd, Q, Q_r, qdd_r_opt, pen, limit_steps)
+    Q = np.array(Q)
+    return Writing(plan, method, X[:, 0].copy(), X[:, 1].copy(), np.array(qdd), Q, Q - plan.Q_b,
+                   np.array(qdd_r_opt), np.array(pen), limit_steps)
 
 
 def write(text: str = "m", model=None, method: str = "dp", limits: bool = True, progress=None,
