@@ -86,3 +86,13 @@ def test_bad_step_message():
 
 def test_default_letter_choice_is_stated():
     assert letters.DEFAULT_SIZE == 0.02 and letters.DEFAULT_FONT == "futural"
+
+
+def test_gaussian_low_pass_equals_scipy_ndimage(rng):
+    """The FFT low-pass of the global component against scipy.ndimage's direct Gaussian filter."""
+    from scipy.ndimage import gaussian_filter1d
+
+    for N, s in ((701, 75.0), (50, 75.0), (300, 3.3)):
+        x = np.cumsum(rng.normal(size=(N, 3)), axis=0)
+        ref = gaussian_filter1d(x, s, axis=0, mode="nearest", truncate=4.0)
+        assert_close(smoothing.gaussian_low_pass(x, s), ref, DYNAMICS_REL, f"low-pass N={N}, s={s}")

@@ -114,13 +114,13 @@ class BasicArm:
 
 
 def basic_forces(model, q_b: np.ndarray, qd_b: np.ndarray, qdd_b: np.ndarray, q_r: np.ndarray) -> np.ndarray:
-    """Q_b of eq. (27)-(28), (N, n): RNEA along the basic motion (N, 2) with q_r frozen (n_r,)."""
-    pm, data = model.pin, model.data
-    n = pm.nv
-    q, v, a = np.zeros(n), np.zeros(n), np.zeros(n)
-    q[N_B:] = q_r
-    out = np.empty((len(q_b), n))
-    for k in range(len(q_b)):
-        q[:N_B], v[:N_B], a[:N_B] = q_b[k], qd_b[k], qdd_b[k]
-        out[k] = pin.rnea(pm, data, q, v, a)
-    return out
+    """Q_b of eq. (27)-(28), (N, n): RNEA along the basic motion (N, 2) with q_r frozen (n_r,),
+    all N instants in one call (Pinocchio's batched ``rneaInParallel``, on one thread: the whole
+    plan is known before the arm moves)."""
+    pm = model.pin
+    N, n = len(q_b), pm.nv
+    q, v, a = np.zeros((N, n)), np.zeros((N, n)), np.zeros((N, n))
+    q[:, :N_B], q[:, N_B:] = q_b, q_r
+    v[:, :N_B], a[:, :N_B] = qd_b, qdd_b
+    tau = pin.rneaInParallel(1, pin.ModelPool(pm, 1), q.T, v.T, a.T)     # (n, N); (n,) when N = 1
+    return np.ascontiguousarray(tau.reshape(n, N).T)

@@ -164,11 +164,6 @@ def inside(y, lo, hi, rtol=1e-12) -> bool:
     return True
 
 
-def _cross(a, b) -> tuple[float, float, float]:
-    """a x b of two 3-vectors (sequences of floats)."""
-    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
-
-
 def consistent_qdd(M, J, A, a_b, rdd_cmd, qdd_r0=(0.0, 0.0, 0.0), lim_lo=None, lim_hi=None,
                    ) -> tuple[list, list, tuple]:
     """The arm's acceleration qdd (n,) under the consistent optimum (method "dp"), its redundant
@@ -184,33 +179,32 @@ def consistent_qdd(M, J, A, a_b, rdd_cmd, qdd_r0=(0.0, 0.0, 0.0), lim_lo=None, l
     s = -(M_r p . M_r n) / |M_r n|^2: the same optimum as the reduced form qdd_r0 + W^-1 J_r^T
     (J_r W^-1 J_r^T)^-1 e, without forming W or any inverse. Saturation: see the module
     docstring."""
-    (jx0, jx1, *jx_r), (jy0, jy1, *jy_r) = J
-    rhs_x = rdd_cmd[0] - A[0] - jx0 * a_b[0] - jx1 * a_b[1]
-    rhs_y = rdd_cmd[1] - A[1] - jy0 * a_b[0] - jy1 * a_b[1]
-    e_x = rhs_x - sum([a * b for a, b in zip(jx_r, qdd_r0)])
-    e_y = rhs_y - sum([a * b for a, b in zip(jy_r, qdd_r0)])
-    n = _cross(jx_r, jy_r)
-    nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
-    bn, na = _cross(jy_r, n), _cross(n, jx_r)
-    p = [(e_x * b + e_y * c) / nn for b, c in zip(bn, na)]
-    pMn = nMn = 0.0                                             # (M_r p) . (M_r n), |M_r n|^2
-    for row in M:
-        m_p = row[2] * p[0] + row[3] * p[1] + row[4] * p[2]
-        m_n = row[2] * n[0] + row[3] * n[1] + row[4] * n[2]
-        pMn += m_p * m_n
+    (jx0, jx1, u0, u1, u2), (jy0, jy1, w0, w1, w2) = J       # J_b = [[jx0, jx1], [jy0, jy1]], J_r rows u, w
+    b0, b1 = a_b
+    r0, r1, r2 = qdd_r0
+    e_x = rdd_cmd[0] - A[0] - jx0 * b0 - jx1 * b1 - u0 * r0 - u1 * r1 - u2 * r2
+    e_y = rdd_cmd[1] - A[1] - jy0 * b0 - jy1 * b1 - w0 * r0 - w1 * r1 - w2 * r2
+    n0, n1, n2 = u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0       # n = u x w
+    nn = n0 * n0 + n1 * n1 + n2 * n2
+    p0 = (e_x * (w1 * n2 - w2 * n1) + e_y * (n1 * u2 - n2 * u1)) / nn    # (e_x w x n + e_y n x u) / |n|^2
+    p1 = (e_x * (w2 * n0 - w0 * n2) + e_y * (n2 * u0 - n0 * u2)) / nn
+    p2 = (e_x * (w0 * n1 - w1 * n0) + e_y * (n0 * u1 - n1 * u0)) / nn
+    pMn = nMn = 0.0                                              # (M_r p) . (M_r n), |M_r n|^2
+    for _, _, m2, m3, m4 in M:
+        m_n = m2 * n0 + m3 * n1 + m4 * n2
+        pMn += (m2 * p0 + m3 * p1 + m4 * p2) * m_n
         nMn += m_n * m_n
     s = -pMn / nMn
-    qdd_r = [x + y + s * z for x, y, z in zip(qdd_r0, p, n)]
+    qdd_r = [r0 + p0 + s * n0, r1 + p1 + s * n1, r2 + p2 + s * n2]
     if lim_lo is None or inside(qdd_r, lim_lo, lim_hi):
-        return [a_b[0], a_b[1], *qdd_r], qdd_r, ()
+        return [b0, b1, *qdd_r], qdd_r, ()
     # a limit binds: saturate, and hand the excess pen acceleration to shoulder and elbow
     qdd_c = [min(max(x, low), high) for x, low, high in zip(qdd_r, lim_lo, lim_hi)]
     active = tuple((i, 1 if x > high else -1) for i, (x, c, high) in enumerate(zip(qdd_r, qdd_c, lim_hi)) if c != x)
-    d = [x - c for x, c in zip(qdd_r, qdd_c)]
-    dx = jx_r[0] * d[0] + jx_r[1] * d[1] + jx_r[2] * d[2]
-    dy = jy_r[0] * d[0] + jy_r[1] * d[1] + jy_r[2] * d[2]
+    d0, d1, d2 = (x - c for x, c in zip(qdd_r, qdd_c))
+    dx, dy = u0 * d0 + u1 * d1 + u2 * d2, w0 * d0 + w1 * d1 + w2 * d2
     det = jx0 * jy1 - jx1 * jy0                                  # d_b = J_b^-1 J_r (qdd_r,opt - qdd_r)
-    return [a_b[0] + (jy1 * dx - jx1 * dy) / det, a_b[1] + (jx0 * dy - jy0 * dx) / det, *qdd_c], qdd_c, active
+    return [b0 + (jy1 * dx - jx1 * dy) / det, b1 + (jx0 * dy - jy0 * dx) / det, *qdd_c], qdd_c, active
 
 
 def constraint_rows(Minv: np.ndarray, J: np.ndarray, A: np.ndarray, M_b: np.ndarray, a_b: np.ndarray,

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import make_interp_spline
 
 from biomech.errors import InvalidInputError
 
@@ -73,7 +73,7 @@ class Segment:
             d = p[1] - p[0]
             return p[0] + s[:, None] * d, np.broadcast_to(d, (len(s), 2)), np.zeros((len(s), 2))
         u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-        spline = CubicSpline(u / u[-1], p, bc_type="natural", axis=0)
+        spline = make_interp_spline(u / u[-1], p, k=3, bc_type="natural", axis=0)
         return spline(s), spline(s, 1), spline(s, 2)
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

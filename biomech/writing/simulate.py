@@ -17,6 +17,7 @@ lists), which is cheaper than numpy's per-call cost at these sizes (n = 5).
 
 from __future__ import annotations
 
+from operator import mul
 from typing import NamedTuple
 
 import numpy as np
@@ -50,13 +51,14 @@ def arm_state(pm: pin.Model, data: pin.Data, fid: int, q: np.ndarray, qd: np.nda
     r = pin.updateFramePlacement(pm, data, fid).translation[:2].tolist()
     A = pin.getFrameClassicalAcceleration(pm, data, fid, _LWA).linear[:2].tolist()
     v = qd.tolist()
-    rd = [sum([a * b for a, b in zip(row, v)]) for row in J]
+    rd = [sum(map(mul, row, v)) for row in J]
     return ArmState(data.M.tolist(), data.nle.tolist(), J, A, r, rd)
 
 
-def inverse_dynamics(st: ArmState, qdd) -> np.ndarray:
-    """Q = M qdd + Q_0 (n,) of eq. (25) at the state ``st`` for the acceleration qdd (n,)."""
-    return np.dot(st.M, qdd) + st.Q_0
+def inverse_dynamics(pm: pin.Model, data: pin.Data, q: np.ndarray, qd: np.ndarray, qdd) -> np.ndarray:
+    """Q = M qdd + C + G (n,) of eq. (25) at (q, qd) for the acceleration qdd (n,): Pinocchio's
+    RNEA."""
+    return pin.rnea(pm, data, q, qd, np.array(qdd))
 
 
 class RK4:
@@ -74,24 +76,27 @@ class RK4:
     def __init__(self, pm: pin.Model, data: pin.Data, h: float):
         self.pm, self.data = pm, data
         hh = 0.5 * h
-        self.stages = (np.array([[1, hh, 0], [0, 1, hh]]),
-                       np.array([[1, hh, hh * hh, 0], [0, 1, 0, hh]]),
-                       np.array([[1, h, 0, h * hh, 0], [0, 1, 0, 0, h]]))
-        self.final = np.array([[1, h, h * h / 6, h * h / 6, h * h / 6, 0],
-                               [0, 1, h / 6, h / 3, h / 3, h / 6]])
+        self.C2 = np.array([[1, hh, 0], [0, 1, hh]])
+        self.C3 = np.array([[1, hh, hh * hh, 0], [0, 1, 0, hh]])
+        self.C4 = np.array([[1, h, 0, h * hh, 0], [0, 1, 0, 0, h]])
+        self.C = np.array([[1, h, h * h / 6, h * h / 6, h * h / 6, 0],
+                           [0, 1, h / 6, h / 3, h / 3, h / 6]])
         self.Z = np.zeros((6, pm.nv))
         self.X = np.empty((2, pm.nv))
 
     def step(self, x: np.ndarray, a1, Q: np.ndarray, out: np.ndarray) -> None:
         """x = [q; qd] (2, n) at t_k, a1 = ABA(q, qd, Q) (n,), Q (n,) held: writes [q+; qd+]
         (2, n) at t_k + h into ``out``."""
-        Z, X = self.Z, self.X
+        pm, data, Z, X = self.pm, self.data, self.Z, self.X
         Z[:2] = x
         Z[2] = a1
-        for i, C in enumerate(self.stages):
-            np.dot(C, Z[: 3 + i], out=X)
-            Z[3 + i] = pin.aba(self.pm, self.data, X[0], X[1], Q)
-        np.dot(self.final, Z, out=out)
+        np.dot(self.C2, Z[:3], out=X)
+        Z[3] = pin.aba(pm, data, X[0], X[1], Q)
+        np.dot(self.C3, Z[:4], out=X)
+        Z[4] = pin.aba(pm, data, X[0], X[1], Q)
+        np.dot(self.C4, Z[:5], out=X)
+        Z[5] = pin.aba(pm, data, X[0], X[1], Q)
+        np.dot(self.C, Z, out=out)
 
 
 def pen_positions(model, q: np.ndarray, frame: str = "pen") -> np.ndarray:

@@ -25,7 +25,7 @@ its ends). The local component r - r_s is what the redundancy (wrist, fingers) h
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import gaussian_filter1d
+from scipy import fft
 
 from biomech.errors import InvalidInputError
 
@@ -34,6 +34,21 @@ SIGMA = 0.15
 #: default blend time at the two ends, s (equal to the rest of :mod:`biomech.writing.letters`,
 #: so that the blend happens while the pen rests)
 BLEND = 0.2
+
+
+def gaussian_low_pass(x: np.ndarray, s: float, truncate: float = 4.0) -> np.ndarray:
+    """G_s * x along axis 0 of x (N, m): the sampled Gaussian of standard deviation s (samples),
+    cut at ``truncate`` s and normalised to sum 1, with x extended by its end values (the kernel and
+    boundary of ``scipy.ndimage.gaussian_filter1d(x, s, axis=0, mode="nearest")``), computed as
+    one FFT convolution of all columns instead of N x (2 R + 1) products per column."""
+    R = int(truncate * s + 0.5)
+    i = np.arange(-R, R + 1)
+    w = np.exp(-0.5 * (i / s) ** 2)
+    w /= w.sum()
+    xp = np.pad(x, ((R, R), (0, 0)), mode="edge")
+    n = fft.next_fast_len(len(xp) + 2 * R, real=True)
+    y = fft.irfft(fft.rfft(xp, n, axis=0) * fft.rfft(w, n)[:, None], n, axis=0)
+    return y[2 * R : 2 * R + len(x)]
 
 
 def _smoothstep(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -67,7 +82,7 @@ def global_component(t: np.ndarray, r: np.ndarray, rd: np.ndarray, rdd: np.ndarr
     dt = t[1] - t[0]
     T = t[-1] - t[0]
     blend = min(blend, T / 2)
-    g = [gaussian_filter1d(x, sigma / dt, axis=0, mode="nearest", truncate=4.0) for x in (r, rd, rdd)]
+    g = np.split(gaussian_low_pass(np.hstack([r, rd, rdd]), sigma / dt), 3, axis=1)
     w, wd, wdd = (x[:, None] for x in blend_window(t - t[0], T, blend))
     rs = (1 - w) * r + w * g[0]
     rsd = (1 - w) * rd + w * g[1] + wd * (g[0] - r)
