@@ -131,23 +131,39 @@ def min_norm(Aeq: np.ndarray, beq: np.ndarray, G: np.ndarray | None = None, lo=N
              ) -> tuple[np.ndarray, tuple]:
     """u minimising 1/2 |u|^2 s.t. Aeq u = beq and lo <= G u <= hi (row-wise), and the active
     rows as (row, +1 upper / -1 lower). Exact: closed form (eq. 34-35) when no bound is violated,
-    else the active set whose KKT multipliers have the right signs."""
+    else the active set whose KKT multipliers have the right signs (the QP is strictly convex, so
+    that point is its unique optimum); the rows the closed form violates are tried first, then
+    every set of at most n - n_eq rows."""
     u = pinv_rows(Aeq) @ beq
-    if G is None or inside((G @ u).tolist(), lo, hi):
+    if G is None:
+        return u, ()
+    y = (G @ u).tolist()
+    if inside(y, lo, hi):
         return u, ()
     n_eq, n = Aeq.shape
-    for size in range(1, min(len(G), n - n_eq) + 1):
-        for act in itertools.combinations(range(len(G)), size):
-            for signs in itertools.product((-1, 1), repeat=size):
-                bnd = np.array([hi[i] if s > 0 else lo[i] for i, s in zip(act, signs)])
-                if not np.all(np.isfinite(bnd)):
-                    continue
-                A = np.vstack([Aeq, G[list(act)]])
-                lam = np.linalg.solve(A @ A.T, np.concatenate([beq, bnd]))
-                v = A.T @ lam
-                if np.all(lam[n_eq:] * -np.array(signs) >= -1e-12) and inside((G @ v).tolist(), lo, hi, 1e-9):
-                    return v, tuple(zip(act, signs))
+    violated = tuple((i, 1 if a > high else -1) for i, (a, low, high) in enumerate(zip(y, lo, hi)) if a < low or a > high)
+    for cand in _active_sets(violated, len(G), n - n_eq):
+        act, signs = [i for i, _ in cand], [s for _, s in cand]
+        bnd = np.array([hi[i] if s > 0 else lo[i] for i, s in cand])
+        if not np.all(np.isfinite(bnd)):
+            continue
+        A = np.vstack([Aeq, G[act]])
+        lam = np.linalg.solve(A @ A.T, np.concatenate([beq, bnd]))
+        v = A.T @ lam
+        if np.all(lam[n_eq:] * -np.array(signs) >= -1e-12) and inside((G @ v).tolist(), lo, hi, 1e-9):
+            return v, cand
     raise InfeasibleError("no joint-limit active set satisfies the pen constraint (32) and the barrier bounds; the letter cannot be written inside the joint limits from this state")
+
+
+def _active_sets(first: tuple, m: int, max_size: int):
+    """Candidate active sets as tuples of (row, sign): ``first`` (if it has at most max_size rows),
+    then every set of 1..max_size of the m rows with each sign."""
+    if 0 < len(first) <= max_size:
+        yield first
+    for size in range(1, min(m, max_size) + 1):
+        for act in itertools.combinations(range(m), size):
+            for signs in itertools.product((-1, 1), repeat=size):
+                yield tuple(zip(act, signs))
 
 
 def floats(x):
