@@ -173,6 +173,7 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
             a_b = [c - kdb * v - kpb * q for c, v, q in zip(c_b[k], vk, qk)]
             qdd_r0 = [c - kds * v - kps * q for c, v, q in zip(c_self, vk[N_B:], qk[N_B:])] if self_motion else no_self
             qdd_k, qdd_r, active = dp.consistent_qdd(st.M, st.J, st.A, a_b, rdd_cmd, qdd_r0, lo, hi)
+            qdd_k = np.array(qdd_k)
             Q_k = inverse_dynamics(pm, data, x[0], x[1], qdd_k)
         elif method == "dp34":
             a_b = np.array([c - kdb * v - kpb * q for c, v, q in zip(c_b[k], vk, qk)])
@@ -182,6 +183,7 @@ def run(plan: Plan, method: str = "dp", limits: bool = True, gains_pen=(dp.KP_PE
             Q_k, qdd_k, qdd_r, active = s.Q, s.qdd, s.qdd_r_opt, s.active
         else:
             qdd_k, active = baseline.baseline_qdd(st.J, st.A, vk, rdd_cmd, baseline.KN_NULL, lo, hi, N_B)
+            qdd_k = np.array(qdd_k)
             Q_k, qdd_r = inverse_dynamics(pm, data, x[0], x[1], qdd_k), nan_r
         limit_steps += bool(active)
         Q.append(Q_k)
