@@ -106,11 +106,13 @@ class PenPath:
         idx = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
         r, rd, rdd = np.zeros((len(t), 2)), np.zeros((len(t), 2)), np.zeros((len(t), 2))
         down = np.zeros(len(t), dtype=bool)
-        for i in np.unique(idx):
-            k = idx == i
-            seg = self.segments[i]
-            r[k], rd[k], rdd[k] = seg.sample(t[k])
-            down[k] = seg.pen_down
+        order = np.argsort(idx, kind="stable")              # the samples of segment i: order[b[i]:b[i + 1]]
+        b = np.searchsorted(idx[order], np.arange(len(starts) + 1))
+        for i, seg in enumerate(self.segments):
+            k = order[b[i] : b[i + 1]]
+            if k.size:
+                r[k], rd[k], rdd[k] = seg.sample(t[k])
+                down[k] = seg.pen_down
         return r, rd, rdd, down
 
     def strokes(self, n_per_segment: int = 60) -> list[np.ndarray]:
