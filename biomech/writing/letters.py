@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import make_interp_spline
 
 from biomech.errors import InvalidInputError
 
@@ -73,7 +73,7 @@ class Segment:
             d = p[1] - p[0]
             return p[0] + s[:, None] * d, np.broadcast_to(d, (len(s), 2)), np.zeros((len(s), 2))
         u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-        spline = CubicSpline(u / u[-1], p, bc_type="natural", axis=0)
+        spline = make_interp_spline(u / u[-1], p, k=3, bc_type="natural", axis=0)
         return spline(s), spline(s, 1), spline(s, 2)
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -106,11 +106,13 @@ class PenPath:
         idx = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
         r, rd, rdd = np.zeros((len(t), 2)), np.zeros((len(t), 2)), np.zeros((len(t), 2))
         down = np.zeros(len(t), dtype=bool)
-        for i in np.unique(idx):
-            k = idx == i
-            seg = self.segments[i]
-            r[k], rd[k], rdd[k] = seg.sample(t[k])
-            down[k] = seg.pen_down
+        order = np.argsort(idx, kind="stable")              # the samples of segment i: order[b[i]:b[i + 1]]
+        b = np.searchsorted(idx[order], np.arange(len(starts) + 1))
+        for i, seg in enumerate(self.segments):
+            k = order[b[i] : b[i + 1]]
+            if k.size:
+                r[k], rd[k], rdd[k] = seg.sample(t[k])
+                down[k] = seg.pen_down
         return r, rd, rdd, down
 
     def strokes(self, n_per_segment: int = 60) -> list[np.ndarray]:
