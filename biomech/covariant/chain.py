@@ -18,6 +18,18 @@ from biomech.errors import InvalidInputError, UnknownFrameError
 #: gravity acceleration in the root frame, m/s^2 (Pinocchio's default)
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
+#: states per block when a batch is evaluated: the temporaries of one block (a few hundred kB)
+#: stay in cache, where a batch of thousands of states would stream them through memory
+BATCH_BLOCK = 64
+
+
+def _same_shape(*arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The arrays broadcast to one shape (unchanged when they already share it)."""
+    shape = arrays[0].shape
+    if all(a.shape == shape for a in arrays):
+        return arrays
+    return tuple(np.broadcast_arrays(*arrays))
+
 
 class Chain:
     """A tree of one-DOF joints with the paper's kinematics and covariant dynamics (eq. 1-15).
@@ -72,6 +84,21 @@ class Chain:
         if not math.isfinite(x @ x if x.ndim == 1 else x.sum()) and not np.all(np.isfinite(x)):
             raise InvalidInputError(f"{what} has non-finite entries")
         return x
+
+    def _blocks(self, fn, *arrays: np.ndarray) -> np.ndarray:
+        """fn(*arrays) evaluated BATCH_BLOCK states at a time (arrays of shape (..., n), already
+        checked), the results written into one output array of the same leading shape."""
+        lead = arrays[0].shape[:-1]
+        N = math.prod(lead)
+        if N <= BATCH_BLOCK:
+            return fn(*arrays)
+        flat = [a.reshape(N, a.shape[-1]) for a in arrays]
+        first = fn(*(a[:BATCH_BLOCK] for a in flat))
+        out = np.empty((N,) + first.shape[1:])
+        out[:BATCH_BLOCK] = first
+        for k in range(BATCH_BLOCK, N, BATCH_BLOCK):
+            out[k : k + BATCH_BLOCK] = fn(*(a[k : k + BATCH_BLOCK] for a in flat))
+        return out.reshape(lead + first.shape[1:])
 
     def _placements(self, q) -> _kin.Placements:
         return _kin.placements(self.topo, self._vec(q, "q"))
@@ -148,7 +175,10 @@ class Chain:
     # ------------------------------------------------------------------ metric and Christoffel
     def metric(self, q) -> np.ndarray:
         """Metric tensor a_ab of eq. (10) (= mass matrix), (..., n, n)."""
-        return _met.metric(self.data, self.topo, self._placements(q))
+        return self._blocks(
+            lambda x: _met.metric(self.data, self.topo, _kin.placements(self.topo, x)),
+            self._vec(q, "q"),
+        )
 
     def kinetic_energy(self, q, qd) -> np.ndarray:
         """E_k = 1/2 qd^T [a] qd of eq. (10), J."""
@@ -156,17 +186,31 @@ class Chain:
 
     def metric_derivatives(self, q) -> np.ndarray:
         """dM[..., g, a, b] = d a_ab / d q^g, analytic (see :mod:`christoffel`)."""
-        return _chr.metric_derivatives(self.data, self.topo, self._masks, self._placements(q))
+        return self._blocks(
+            lambda x: _chr.metric_derivatives(
+                self.data, self.topo, self._masks, _kin.placements(self.topo, x)
+            ),
+            self._vec(q, "q"),
+        )
 
     def christoffel_first(self, q) -> np.ndarray:
         """Eq. (11): G[..., a, b, c] = Gamma_{ab,c}, (..., n, n, n)."""
-        return _chr.christoffel_first(self.data, self.topo, self._masks, self._placements(q))
+        return self._blocks(
+            lambda x: _chr.christoffel_first(
+                self.data, self.topo, self._masks, _kin.placements(self.topo, x)
+            ),
+            self._vec(q, "q"),
+        )
 
     def christoffel_second(self, q) -> np.ndarray:
         """Eq. (15): G2[..., a, b, c] = Gamma^c_{ab}, (..., n, n, n)."""
-        pl = self._placements(q)
-        G1 = _chr.christoffel_first(self.data, self.topo, self._masks, pl)
-        return _chr.christoffel_second(_met.metric(self.data, self.topo, pl), G1)
+
+        def second(x):
+            pl = _kin.placements(self.topo, x)
+            G1 = _chr.christoffel_first(self.data, self.topo, self._masks, pl)
+            return _chr.christoffel_second(_met.metric(self.data, self.topo, pl), G1)
+
+        return self._blocks(second, self._vec(q, "q"))
 
     def coriolis(self, q, qd) -> np.ndarray:
         """C[..., c, a] = sum_b Gamma_{ab,c} qd^b: C @ qd is the velocity term of eq. (9) and
@@ -176,7 +220,10 @@ class Chain:
     # ------------------------------------------------------------------ forces and dynamics
     def gravity(self, q) -> np.ndarray:
         """Generalized gravity g(q) = -Q^a of the weights (eq. 12), Pinocchio's sign, (..., n)."""
-        return _dyn.gravity(self.data, self.topo, self._placements(q), self.g)
+        return self._blocks(
+            lambda x: _dyn.gravity(self.data, self.topo, _kin.placements(self.topo, x), self.g),
+            self._vec(q, "q"),
+        )
 
     def point_force(self, q, link: str, F, point=None, M=None) -> np.ndarray:
         """Eq. (12): Q^a of a force F (N) at a point of a link and a couple M (N m)."""
@@ -200,15 +247,24 @@ class Chain:
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """Eq. (9): Q = a qdd + Gamma qd qd + g(q), gravity included (as rnea), (..., n)."""
-        pl = self._placements(q)
-        return _dyn.inverse_dynamics(
-            self.data, self.topo, pl, self._vec(qd, "qd"), self._vec(qdd, "qdd"), self.g
+        q, qd, qdd = _same_shape(self._vec(q, "q"), self._vec(qd, "qd"), self._vec(qdd, "qdd"))
+        return self._blocks(
+            lambda x, v, a: _dyn.inverse_dynamics(
+                self.data, self.topo, _kin.placements(self.topo, x), v, a, self.g
+            ),
+            q,
+            qd,
+            qdd,
         )
 
     def forward_dynamics(self, q, qd, Q) -> np.ndarray:
         """Eq. (14): qdd = [a]^{-1} (Q - Gamma qd qd - g(q)) (Pinocchio's aba), (..., n)."""
-        pl = self._placements(q)
-        qd = self._vec(qd, "qd")
-        bias = _dyn.inverse_dynamics(self.data, self.topo, pl, qd, np.zeros_like(qd), self.g)
-        a = _met.metric(self.data, self.topo, pl)
-        return _dyn.forward_dynamics(self.data, a, self._vec(Q, "Q"), bias)
+        q, qd, Q = _same_shape(self._vec(q, "q"), self._vec(qd, "qd"), self._vec(Q, "Q"))
+
+        def forward(x, v, f):
+            pl = _kin.placements(self.topo, x)
+            bias = _dyn.inverse_dynamics(self.data, self.topo, pl, v, np.zeros_like(v), self.g)
+            a = _met.metric(self.data, self.topo, pl)
+            return _dyn.forward_dynamics(self.data, a, f, bias)
+
+        return self._blocks(forward, q, qd, Q)

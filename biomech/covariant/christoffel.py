@@ -41,7 +41,7 @@ def _half_derivatives(
 ) -> np.ndarray:
     """scale * d a_ab / d q^g on the half a <= b (1/2 on a = b): D[..., g, a, b]."""
     n = data.n
-    S = twists(pl)  # (..., n, 3, 4)
+    S = twists(topo, pl)  # (..., n, 3, 4)
     Pc = composite_pseudo_inertias(topo, pl)
     lead = S.shape[:-3]
     nd = len(lead)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from biomech.covariant.kinematics import Placements, point_T
-from biomech.covariant.spatial import gravity_matrix, pseudo_inertias, twists
+from biomech.covariant.spatial import pseudo_inertias, twists
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 from biomech.errors import SingularPostureError, URDFError
@@ -25,7 +25,7 @@ def gravity(data: ChainData, topo: Topology, pl: Placements, g: np.ndarray) -> n
     twist of :mod:`spatial`. Shape (..., n), N m or N.
     """
     h = topo.S.T @ (data.m[:, None] * pl.c1)
-    return -((twists(pl) @ h[..., None])[..., 0] @ g)
+    return -((twists(topo, pl) @ h[..., None])[..., 0] @ g)
 
 
 def point_force(
@@ -80,15 +80,19 @@ def inverse_dynamics(
         (..., n) Q, N m (revolute) or N (prismatic).
     """
     n = data.n
-    S = twists(pl)  # (..., n, 3, 4), top rows
-    Sf = S.reshape(S.shape[:-3] + (n, 12))
-    Sq = (Sf * qd[..., None]).reshape(S.shape)  # S_b qd^b
-    V = (topo.S @ Sq.reshape(Sf.shape)).reshape(S.shape)
-    Sdq = V[..., :3] @ Sq - Sq[..., :3] @ V  # [V_b, S_b] qd^b
-    A = topo.S @ (Sf * qdd[..., None] + Sdq.reshape(Sf.shape))
-    acc = A.reshape(S.shape) + V[..., :3] @ V - gravity_matrix(g)
-    F = topo.S.T @ (acc @ pseudo_inertias(topo, pl)).reshape(Sf.shape)
-    return (Sf * F).sum(axis=-1)
+    S = twists(topo, pl)  # (..., n, 3, 4), top rows
+    lead = S.shape[:-3]
+    Sf = S.reshape(lead + (n, 12))
+    # rows (S_b qd^b, V_b, V_b) with V_b = sum_{a<=b} S_a qd^a, and the same in the order
+    # (V_b, S_b qd^b, V_b): one batched product gives (S_b qd^b V_b, V_b S_b qd^b, V_b V_b)
+    Z = ((topo.rates * qd[..., None, :]) @ Sf).reshape(lead + (3 * n, 3, 4))
+    prod = Z[..., :3] @ Z.take(topo.rates_swap, axis=-3)
+    # A_i + V_i V_i - G = sum_{b<=i} (S_b qdd^b + [V_b, S_b qd^b]) + V_i V_i - G
+    acc = topo.acc_sum @ prod.reshape(lead + (3 * n, 12))
+    acc += (topo.S * qdd[..., None, :]) @ Sf
+    acc[..., 3::4] -= g
+    F = topo.S.T @ (acc.reshape(S.shape) @ pseudo_inertias(topo, pl)).reshape(Sf.shape)
+    return np.vecdot(Sf, F)
 
 
 #: a Cholesky pivot of a below this fraction of its largest diagonal entry means a singular metric

@@ -7,20 +7,18 @@ All vectors are written in the root frame; every function takes a leading batch 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from scipy.linalg.lapack import dtrtrs as _dtrtrs
 
 from biomech.covariant.rodrigues import cross
 from biomech.covariant.topology import Topology
 from biomech.covariant.urdf import ChainData
 
 
-@dataclass
 class Placements:
     """Placements of all bodies at one configuration (root frame).
 
-    Attributes:
+    Attributes (views, formed on access):
         X: (..., n, 4, 4) homogeneous matrix of body i's local frame, [[R_i, O_i], [0, 1]].
         R: (..., n, 3, 3) orientation prod_{j<=i} [A_{j-1,j}] of eq. (3)-(4) (view of X).
         O: (..., n, 3) joint point O_i, origin of body i's local frame, m (view of X).
@@ -28,21 +26,55 @@ class Placements:
         c: (..., n, 3) mass centres C_i, m (eq. 3 with the point of interest at C_i).
         e_rev, e_pri: (..., n, 3) xibar_i e_i and xi_i e_i.
         c1: (..., n, 4) homogeneous (C_i, 1).
+    Stored:
+        Xr: (..., n + 1, 4, 4) X with the root frame (identity) as row n.
+        XC: (..., n + 1, 4, 6) Xr @ topo.columns: (e, 0), (C, 1) and X_i P_i^loc (zero on row n).
         S, P, Pc: twists, pseudo-inertias and their subtree sums at this configuration, filled on
             first use by :mod:`spatial` (shared by the metric, Gamma and eq. 9 of one state).
+        Sr: (..., n + 1, 3, 4) twists with the root frame's zero twist as row n (S is a view).
     """
 
-    X: np.ndarray
-    R: np.ndarray
-    O: np.ndarray
-    e: np.ndarray
-    c: np.ndarray
-    e_rev: np.ndarray
-    e_pri: np.ndarray
-    c1: np.ndarray
-    S: np.ndarray | None = None
-    P: np.ndarray | None = None
-    Pc: np.ndarray | None = None
+    __slots__ = ("Xr", "XC", "xi", "S", "P", "Pc", "Sr")
+
+    def __init__(self, Xr: np.ndarray, XC: np.ndarray, xi: np.ndarray):
+        self.Xr, self.XC, self.xi = Xr, XC, xi
+        self.S = self.P = self.Pc = self.Sr = None
+
+    @property
+    def X(self) -> np.ndarray:
+        return self.Xr[..., :-1, :, :]
+
+    @property
+    def R(self) -> np.ndarray:
+        return self.Xr[..., :-1, :3, :3]
+
+    @property
+    def O(self) -> np.ndarray:
+        return self.Xr[..., :-1, :3, 3]
+
+    @property
+    def e(self) -> np.ndarray:
+        return self.XC[..., :-1, :3, 0]
+
+    @property
+    def c(self) -> np.ndarray:
+        return self.XC[..., :-1, :3, 1]
+
+    @property
+    def c1(self) -> np.ndarray:
+        return self.XC[..., :-1, :, 1]
+
+    @property
+    def e_rev(self) -> np.ndarray:
+        return (1.0 - self.xi)[:, None] * self.e
+
+    @property
+    def e_pri(self) -> np.ndarray:
+        return self.xi[:, None] * self.e
+
+
+#: the constant entries (1, 0) of v = (1, 0, sin q, cos q, q), see Topology.coef_index
+_ONE_ZERO = np.array([1.0, 0.0])
 
 
 def placements(topo: Topology, q: np.ndarray) -> Placements:
@@ -57,21 +89,43 @@ def placements(topo: Topology, q: np.ndarray) -> Placements:
         q: (..., n) joint coordinates, rad or m.
     """
     n = q.shape[-1]
-    coef = np.empty(q.shape[:-1] + (n + 1, 4))
-    coef[..., 0] = 1.0
-    coef[..., :n, 1] = np.sin(q)
-    coef[..., :n, 2] = np.cos(q)
-    coef[..., :n, 3] = q
-    coef[..., n, 1:] = (0.0, 1.0, 0.0)
-    X = (coef[..., None, :] @ topo.basis).reshape(coef.shape[:-1] + (4, 4))
-    for P in topo.jumps:
-        X = X.take(P, axis=-3) @ X
-    X = X[..., :n, :, :]
-    ec = (X @ topo.body_vectors).swapaxes(-1, -2)  # (..., n, 3 columns, 4)
-    e_rev, c1, e_pri = ec[..., 0, :3], ec[..., 1, :], ec[..., 2, :3]
-    return Placements(
-        X, X[..., :3, :3], X[..., :3, 3], e_rev + e_pri, c1[..., :3], e_rev, e_pri, c1
-    )
+    lead = q.shape[:-1]
+    one_zero = _ONE_ZERO if not lead else np.broadcast_to(_ONE_ZERO, lead + (2,))
+    v = np.concatenate((one_zero, np.sin(q), np.cos(q), q), axis=-1)
+    if not lead and topo.solve_scatter is not None:
+        X = _path_products(topo, v.take(topo.coef_index[:-1]) @ topo.basis_neg)
+    else:
+        X = (v.take(topo.coef_index, axis=-1) @ topo.basis).reshape(lead + (n + 1, 4, 4))
+        for P in topo.jumps:
+            X = X.take(P, axis=-3) @ X
+    return Placements(X, X @ topo.columns, topo.xi)
+
+
+def _path_products(topo: Topology, L_neg: np.ndarray) -> np.ndarray:
+    """The products X_i = X_p(i) L_i of eq. (3) for one state, as one triangular solve.
+
+    With the blocks ordered (root, body 0, ..., body n-1) and N the block matrix whose block
+    (p(i), i) is L_i (the local matrix of body i), the row of blocks Y = [I, X_0, ..., X_{n-1}]
+    solves Y (I - N) = [I, 0, ..., 0]: block column i reads X_i - X_p(i) L_i = 0. (I - N)^T is
+    unit lower triangular, so LAPACK's dtrtrs is forward substitution, X_i = X_p(i) L_i in
+    parent-first order: one call instead of ceil(log2(depth)) rounds of pointer jumping.
+
+    Args:
+        L_neg: (n, 1, 16) -L_i of every body, row-major.
+    Returns:
+        (n + 1, 4, 4) X_i of every body, row n the root frame's identity.
+    """
+    views = getattr(topo.scratch, "views", None)
+    if views is None:
+        m = 4 * (L_neg.shape[0] + 1)
+        # rows :m hold I - N in C order, i.e. (I - N)^T in Fortran order (its unit diagonal is
+        # implied); rows m: hold E^T = [I, 0, ...]
+        buf = np.zeros((m + 4, m))
+        buf[m:, :4] = np.eye(4)
+        views = topo.scratch.views = (buf.reshape(-1), buf[:m].T, buf[m:].T)
+    flat, a, b = views
+    flat[topo.solve_scatter] = L_neg.reshape(-1)
+    return _dtrtrs(a, b, lower=1, unitdiag=1)[0].T.take(topo.solve_gather)
 
 
 def angular_velocities(data: ChainData, topo: Topology, pl: Placements, qd: np.ndarray):

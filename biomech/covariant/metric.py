@@ -19,12 +19,14 @@ def metric(data: ChainData, topo: Topology, pl: Placements) -> np.ndarray:
     a_ab = <S_a, S_b Pc_b> for a <= b (twists S and composite pseudo-inertias Pc of
     :mod:`spatial`). Units: kg m^2 (revolute-revolute), kg m (mixed), kg (prismatic).
     """
-    S = twists(pl)
+    S = twists(topo, pl)
     Y = S @ composite_pseudo_inertias(topo, pl)  # S_b Pc_b (top rows)
     n = data.n
-    U = S.reshape(S.shape[:-3] + (n, 12)) @ Y.reshape(Y.shape[:-3] + (n, 12)).swapaxes(-1, -2)
-    U = U * topo.half_prec
-    return U + U.swapaxes(-1, -2)
+    lead = S.shape[:-3]
+    # U[a, b] = <S_a, S_b Pc_b> for every a (and the root's zero twist, row n), one product
+    U = pl.Sr.reshape(lead + (n + 1, 12)) @ Y.reshape(lead + (n, 12)).swapaxes(-1, -2)
+    # a_ab = U[a, b] for a <= b, mirrored, zero across branches: one gather
+    return U.reshape(lead + ((n + 1) * n,)).take(topo.metric_index, axis=-1).reshape(lead + (n, n))
 
 
 def kinetic_energy(a: np.ndarray, qd: np.ndarray) -> np.ndarray:

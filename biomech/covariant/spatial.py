@@ -32,23 +32,26 @@ SKEW = np.zeros((3, 9))
 SKEW[2, 1], SKEW[1, 2], SKEW[2, 3], SKEW[0, 5], SKEW[1, 6], SKEW[0, 7] = -1, 1, 1, -1, -1, 1
 
 
-def twists(pl: Placements) -> np.ndarray:
+def twists(topo: Topology, pl: Placements) -> np.ndarray:
     """Top three rows of the joint twists S_b in the root frame (module docstring), (..., n, 3, 4).
 
     The bottom row of a twist is zero, so products S_a S_b and pairings <S_a, Y> only need these
     rows: (S_a S_b)_top = S_a,top[:, :3] @ S_b,top.
     """
     if pl.S is None:
-        W = (pl.e_rev @ SKEW).reshape(pl.e.shape + (3,))  # xibar [e^d]
-        v = pl.e_pri - (W @ pl.O[..., None])[..., 0]  # xibar O x e + xi e
-        pl.S = np.concatenate([W, v[..., None]], axis=-1)
+        Xr = pl.Xr
+        lead = Xr.shape[:-3]
+        m = Xr.shape[-3]
+        Oe = Xr[..., :, 3, None] * pl.XC[..., None, :3, 0]  # (O_b, 1) (x) e_b, (..., n + 1, 4, 3)
+        pl.Sr = (Oe.reshape(lead + (m, 1, 12)) @ topo.twist_map).reshape(lead + (m, 3, 4))
+        pl.S = pl.Sr[..., :-1, :, :]
     return pl.S
 
 
 def pseudo_inertias(topo: Topology, pl: Placements) -> np.ndarray:
     """P_i = X_i P_i^loc X_i^T of every body in the root frame, (..., n, 4, 4)."""
     if pl.P is None:
-        pl.P = (pl.X @ topo.pseudo_inertia) @ pl.X.swapaxes(-1, -2)
+        pl.P = pl.XC[..., :-1, :, 2:] @ pl.X.swapaxes(-1, -2)
     return pl.P
 
 
@@ -63,10 +66,3 @@ def subtree_sums(topo: Topology, Y: np.ndarray) -> np.ndarray:
     """sum_{i >= k} Y_i for every body k (Y of shape (..., n, r, s))."""
     shape = Y.shape
     return (topo.S.T @ Y.reshape(shape[:-2] + (shape[-2] * shape[-1],))).reshape(shape)
-
-
-def gravity_matrix(g: np.ndarray) -> np.ndarray:
-    """Top rows of G = [[0, g], [0, 0]]: G [r; 1] = [g; 0], gravity as a 4x4 matrix, (3, 4)."""
-    G = np.zeros((3, 4))
-    G[:, 3] = g
-    return G

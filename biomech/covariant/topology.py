@@ -3,12 +3,18 @@ ancestors" of eq. 3-12) and the joint data of section 3.1 arranged for batched p
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
 
 from biomech.covariant.rodrigues import skew
 from biomech.covariant.urdf import ChainData
+
+
+#: bodies (root frame included) up to which one state's placements are a triangular solve rather
+#: than pointer jumping (the solve's cost grows as n^2, the jumps' as log2(depth))
+SOLVE_MAX_BODIES = 24
 
 
 @dataclass(frozen=True)
@@ -34,6 +40,27 @@ class Topology:
         pseudo_inertia: (n, 4, 4) [[sum m r r^T, m rho], [m rho^T, m]] of body i about O_i in its
             frame (from m_i, rho_i and J_Ci: sum m r r^T = 1/2 tr(J_C) 1 - J_C + m rho rho^T).
         half_prec: (n, n) 1 for a < b, 1/2 for a = b, 0 elsewhere.
+        coef_index: (n + 1, 1, 4) int: coef = v[coef_index] with v = (1, 0, sin q, cos q, q), the
+            (1, sin q^i, cos q^i, q^i) of every body and (1, 0, 1, 0) of the root frame.
+        columns: (n + 1, 4, 6) homogeneous (e_i, 0), (rho_i, 1) and pseudo_inertia side by side
+            (row n, the root frame, zero): one product X_i @ columns_i gives e_i, C_i, X_i P_i^loc.
+        twist_map: (n + 1, 12, 12): S_b.flat = (O_b, 1) (x) e_b @ twist_map[b] (module
+            :mod:`spatial`), the bilinear form xibar_b [e_b^d], xibar_b O_b x e_b + xi_b e_b.
+        xi: (n,) the joint kinds xi_i of section 3.1.
+        metric_index: (n * n,) int: a.flat = U.flat[metric_index] for U (n + 1, n) with
+            U[a, b] = <S_a, S_b Pc_b> and row n zero: U[a, b] for a <= b, U[b, a] for b < a, and
+            the zero row for a, b on different branches.
+        rates: (3n, n) [1; S; S]: rates @ (S_b qd^b) stacks (S_b qd^b, V_b, V_b) of eq. (9).
+        rates_swap: (3n,) int: block order (V_b, S_b qd^b, V_b) of the same rows.
+        acc_sum: (n, 3n) [-S, S, 1]: acc_sum @ (Sq V, V Sq, V V) = sum_{b<=i} [V_b, S_b qd^b]
+            + V_i V_i, the velocity part of the accelerations A_i + V_i V_i of eq. (9).
+        solve_scatter: (16 n,) int or None: for one state with few bodies (SOLVE_MAX_BODIES),
+            eq. (3)'s products along the paths are one block-triangular solve (see
+            :func:`kinematics.placements`); these are the flat positions of -[A_{p(i), i}] in
+            the C-order buffer (4(n + 1), 4(n + 1)) that holds I - N. None: pointer jumping.
+        basis_neg: (n, 4, 16) -basis[:n], the local matrices -L_i of that solve.
+        solve_gather: (n + 1, 4, 4) int: Xr from the solution's rows (root block first there).
+        scratch: per-thread buffers of that solve.
     """
 
     parent: np.ndarray
@@ -46,6 +73,18 @@ class Topology:
     body_vectors: np.ndarray
     pseudo_inertia: np.ndarray
     half_prec: np.ndarray
+    coef_index: np.ndarray
+    columns: np.ndarray
+    twist_map: np.ndarray
+    xi: np.ndarray
+    metric_index: np.ndarray
+    rates: np.ndarray
+    rates_swap: np.ndarray
+    acc_sum: np.ndarray
+    solve_scatter: np.ndarray | None
+    basis_neg: np.ndarray
+    solve_gather: np.ndarray
+    scratch: threading.local
 
     @classmethod
     def from_data(cls, data: ChainData) -> Topology:
@@ -97,6 +136,36 @@ class Topology:
         Pi[:, :3, 3] = Pi[:, 3, :3] = m[:, None] * data.rho
         Pi[:, 3, 3] = m
         half = np.where(np.eye(n, dtype=bool), 0.5, 1.0) * prec
+        i = np.arange(n)
+        coef_index = np.zeros((n + 1, 1, 4), dtype=int)
+        coef_index[:n, 0, 1:] = np.stack([2 + i, 2 + n + i, 2 + 2 * n + i], axis=1)
+        coef_index[n, 0] = (0, 1, 0, 1)
+        columns = np.zeros((n + 1, 4, 6))
+        columns[:n, :3, 0] = data.e
+        columns[:n, :, 1] = V[:, :, 1]
+        columns[:n, :, 2:] = Pi
+        eps = np.zeros((3, 3, 3))
+        eps[0, 1, 2] = eps[1, 2, 0] = eps[2, 0, 1] = 1.0
+        eps[0, 2, 1] = eps[2, 1, 0] = eps[1, 0, 2] = -1.0
+        tm = np.zeros((n + 1, 4, 3, 3, 4))  # [b, i of (O, 1), j of e, row, column of S_b]
+        tm[:n, 3, :, :, :3] = -xib[:, None, None, None] * eps.transpose(2, 0, 1)  # [e^d]
+        tm[:n, :3, :, :, 3] = xib[:, None, None, None] * eps.transpose(1, 2, 0)  # O x e
+        tm[:n, 3, :, :, 3] = data.xi[:, None, None] * np.eye(3)  # xi e
+        twist_map = tm.reshape(n + 1, 12, 12)
+        lo, hi = np.minimum.outer(i, i), np.maximum.outer(i, i)
+        metric_index = np.where(comparable, lo * n + hi, n * n).ravel()
+        eye = np.eye(n)
+        rates = np.concatenate([eye, S, S])
+        rates_swap = np.concatenate([n + i, i, 2 * n + i])
+        acc_sum = np.concatenate([-S, S, eye], axis=1)
+        m = 4 * (n + 1)
+        blk = np.where(parent < 0, 0, parent + 1)  # block row of the parent, root block 0
+        r4 = np.arange(4)
+        scatter = (4 * blk[:, None, None] + r4[None, :, None]) * m + 4 * (i + 1)[:, None, None]
+        scatter = (scatter + r4[None, None, :]).ravel()
+        order = np.append(i + 1, 0)  # Xr rows: bodies, then the root
+        gather = r4[None, :, None] * m + 4 * order[:, None, None] + r4[None, None, :]
+        use_solve = n + 1 <= SOLVE_MAX_BODIES and len(jumps) >= 2
         return cls(
             parent,
             S,
@@ -108,4 +177,16 @@ class Topology:
             V,
             Pi,
             half,
+            coef_index,
+            columns,
+            twist_map,
+            np.asarray(data.xi, dtype=float),
+            metric_index,
+            rates,
+            rates_swap,
+            acc_sum,
+            scatter if use_solve else None,
+            -np.ascontiguousarray(B.reshape(4, n + 1, 16).transpose(1, 0, 2))[:n],
+            gather,
+            threading.local(),
         )
