@@ -81,9 +81,12 @@ def placements(topo: Topology, q: np.ndarray) -> Placements:
     """Eq. (3): r = sum_i (prod_{j<=i} [A_{j-1,j}]) (rho_ii + xi_i q^i e_i), for every body.
 
     Each body's matrix relative to its parent, [[A(q^i), rho_ii + xi_i q^i e_i], [0, 1]] with A the
-    Rodrigues matrix of eq. (4), is one product of (1, sin q, cos q, q) with constant arrays;
-    the products along each root-to-body path are formed by log-depth pointer jumping, so that a
-    tree costs ceil(log2(depth)) batched matrix products instead of a loop over bodies.
+    Rodrigues matrix of eq. (4), is one product of (1, sin q, cos q, q) with constant arrays.
+    The products along each root-to-body path are, for one state, one triangular solve
+    (:func:`_path_products`) on small chains and log-depth pointer jumping (ceil(log2(depth))
+    batched products) on large ones, few numpy calls either way; for a batch, level by level
+    down the tree (all bodies of one depth in one batched product), one 4x4 product per body
+    and state, which is less arithmetic than the jumps' ceil(log2(depth)).
 
     Args:
         q: (..., n) joint coordinates, rad or m.
@@ -96,8 +99,12 @@ def placements(topo: Topology, q: np.ndarray) -> Placements:
         X = _path_products(topo, v.take(topo.coef_index[:-1]) @ topo.basis_neg)
     else:
         X = (v.take(topo.coef_index, axis=-1) @ topo.basis).reshape(lead + (n + 1, 4, 4))
-        for P in topo.jumps:
-            X = X.take(P, axis=-3) @ X
+        if not lead:  # one state: log-depth pointer jumping, few numpy calls
+            for P in topo.jumps:
+                X = X.take(P, axis=-3) @ X
+        else:  # a batch: level by level, one small product per body and state
+            for bodies, parents in topo.levels:
+                X[..., bodies, :, :] = X[..., parents, :, :] @ X[..., bodies, :, :]
     return Placements(X, X @ topo.columns, topo.xi)
 
 

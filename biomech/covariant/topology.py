@@ -13,7 +13,7 @@ from biomech.covariant.urdf import ChainData
 
 
 #: bodies (root frame included) up to which one state's placements are a triangular solve rather
-#: than pointer jumping (the solve's cost grows as n^2, the jumps' as log2(depth))
+#: than pointer jumping (the solve's cost grows as n^2, the jumps' as n log2(depth))
 SOLVE_MAX_BODIES = 24
 
 
@@ -61,6 +61,8 @@ class Topology:
         basis_neg: (n, 4, 16) -basis[:n], the local matrices -L_i of that solve.
         solve_gather: (n + 1, 4, 4) int: Xr from the solution's rows (root block first there).
         scratch: per-thread buffers of that solve.
+        levels: ((bodies, parents), ...) per depth 1, 2, ...: int arrays (or single ints) of the
+            bodies at that depth and their parents, for the level-by-level products of a batch.
     """
 
     parent: np.ndarray
@@ -85,6 +87,7 @@ class Topology:
     basis_neg: np.ndarray
     solve_gather: np.ndarray
     scratch: threading.local
+    levels: tuple[tuple, ...]
 
     @classmethod
     def from_data(cls, data: ChainData) -> Topology:
@@ -166,6 +169,13 @@ class Topology:
         order = np.append(i + 1, 0)  # Xr rows: bodies, then the root
         gather = r4[None, :, None] * m + 4 * order[:, None, None] + r4[None, None, :]
         use_solve = n + 1 <= SOLVE_MAX_BODIES and len(jumps) >= 2
+        levels = []
+        for d in range(1, int(depth.max(initial=0)) + 1):
+            bodies = np.flatnonzero(depth == d)
+            if len(bodies) == 1:
+                levels.append((int(bodies[0]), int(parent[bodies[0]])))
+            else:
+                levels.append((bodies, parent[bodies]))
         return cls(
             parent,
             S,
@@ -189,4 +199,5 @@ class Topology:
             -np.ascontiguousarray(B.reshape(4, n + 1, 16).transpose(1, 0, 2))[:n],
             gather,
             threading.local(),
+            tuple(levels),
         )
