@@ -35,17 +35,16 @@ class Topology:
             sum_k coef_k basis[i, k] with coef = (1, sin q, cos q, q): the Rodrigues matrix of
             eq. (4), I + [e^d]^2 + [e^d] sin q - [e^d]^2 cos q, and the translation
             rho_ii + xi q e of eq. (3); row n is the root frame (coef (1, 0, 1, 0)).
-        body_vectors: (n, 4, 3) homogeneous (xibar_i e_i, 0), (rho_i, 1), (xi_i e_i, 0) in body i's
-            frame.
-        pseudo_inertia: (n, 4, 4) [[sum m r r^T, m rho], [m rho^T, m]] of body i about O_i in its
-            frame (from m_i, rho_i and J_Ci: sum m r r^T = 1/2 tr(J_C) 1 - J_C + m rho rho^T).
         half_prec: (n, n) 1 for a < b, 1/2 for a = b, 0 elsewhere.
         coef_index: (n + 1, 1, 4) int: coef = v[coef_index] with v = (1, 0, sin q, cos q, q), the
             (1, sin q^i, cos q^i, q^i) of every body and (1, 0, 1, 0) of the root frame.
-        columns: (n + 1, 4, 6) homogeneous (e_i, 0), (rho_i, 1) and pseudo_inertia side by side
-            (row n, the root frame, zero): one product X_i @ columns_i gives e_i, C_i, X_i P_i^loc.
+        columns: (n + 1, 4, 6) in body i's frame, side by side: homogeneous (e_i, 0), (rho_i, 1)
+            and the pseudo-inertia P_i^loc = [[sum m r r^T, m rho], [m rho^T, m]] about O_i (from
+            m_i, rho_i and J_Ci: sum m r r^T = 1/2 tr(J_C) 1 - J_C + m rho rho^T); row n (the
+            root frame) zero. One product X_i @ columns_i gives e_i, (C_i, 1) and X_i P_i^loc.
         twist_map: (n + 1, 12, 12): S_b.flat = (O_b, 1) (x) e_b @ twist_map[b] (module
-            :mod:`spatial`), the bilinear form xibar_b [e_b^d], xibar_b O_b x e_b + xi_b e_b.
+            :mod:`spatial`), the bilinear form xibar_b [e_b^d], xibar_b O_b x e_b + xi_b e_b;
+            (12, 12), one map for every body, when all joints are of one kind.
         xi: (n,) the joint kinds xi_i of section 3.1.
         metric_index: (n * n,) int: a.flat = U.flat[metric_index] for U (n + 1, n) with
             U[a, b] = <S_a, S_b Pc_b> and row n zero: U[a, b] for a <= b, U[b, a] for b < a, and
@@ -72,8 +71,6 @@ class Topology:
     deeper_flat: np.ndarray
     jumps: tuple[np.ndarray, ...]
     basis: np.ndarray
-    body_vectors: np.ndarray
-    pseudo_inertia: np.ndarray
     half_prec: np.ndarray
     coef_index: np.ndarray
     columns: np.ndarray
@@ -123,11 +120,6 @@ class Topology:
         B[1, :n, :3, :3] = K
         B[2, :n, :3, :3] = -(K @ K)
         B[3, :n, :3, 3] = data.xi[:, None] * data.e
-        V = np.zeros((n, 4, 3))
-        V[:, :3, 0] = xib[:, None] * data.e
-        V[:, :3, 1] = data.rho
-        V[:, 3, 1] = 1.0
-        V[:, :3, 2] = data.xi[:, None] * data.e
         m = data.m
         trJ = np.trace(data.J_C, axis1=1, axis2=2)
         Pi = np.zeros((n, 4, 4))
@@ -145,7 +137,8 @@ class Topology:
         coef_index[n, 0] = (0, 1, 0, 1)
         columns = np.zeros((n + 1, 4, 6))
         columns[:n, :3, 0] = data.e
-        columns[:n, :, 1] = V[:, :, 1]
+        columns[:n, :3, 1] = data.rho
+        columns[:n, 3, 1] = 1.0
         columns[:n, :, 2:] = Pi
         eps = np.zeros((3, 3, 3))
         eps[0, 1, 2] = eps[1, 2, 0] = eps[2, 0, 1] = 1.0
@@ -155,6 +148,8 @@ class Topology:
         tm[:n, :3, :, :, 3] = xib[:, None, None, None] * eps.transpose(1, 2, 0)  # O x e
         tm[:n, 3, :, :, 3] = data.xi[:, None, None] * np.eye(3)  # xi e
         twist_map = tm.reshape(n + 1, 12, 12)
+        if n and np.all(data.xi == data.xi[0]):
+            twist_map = twist_map[0].copy()  # the root's row, (O, 1) (x) 0, is zero under any map
         lo, hi = np.minimum.outer(i, i), np.maximum.outer(i, i)
         metric_index = np.where(comparable, lo * n + hi, n * n).ravel()
         eye = np.eye(n)
@@ -184,8 +179,6 @@ class Topology:
             deeper_flat,
             tuple(jumps),
             np.ascontiguousarray(B.reshape(4, n + 1, 16).transpose(1, 0, 2)),
-            V,
-            Pi,
             half,
             coef_index,
             columns,
