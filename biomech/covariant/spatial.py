@@ -32,19 +32,16 @@ def twists(topo: Topology, pl: Placements) -> np.ndarray:
 
     The bottom row of a twist is zero, so products S_a S_b and pairings <S_a, Y> only need these
     rows: (S_a S_b)_top = S_a,top[:, :3] @ S_b,top. The entries are bilinear in (O_b, 1) and e_b,
-    so all twists are one elementwise outer product and one product with the constant
-    ``topo.twist_map``; row n of ``pl.Sr`` is the root frame's zero twist.
+    so all twists are one elementwise outer product, one product with the constant
+    ``topo.twist_map`` (both joint kinds) and one gather of each joint's kind; row n of ``pl.Sr`` is the root
+    frame's zero twist.
     """
     if pl.S is None:
         Xr = pl.Xr
-        lead = Xr.shape[:-3]
-        m = Xr.shape[-3]
+        lead, m = Xr.shape[:-3], Xr.shape[-3]
         Oe = Xr[..., :, 3, None] * pl.XC[..., None, :3, 0]  # (O_b, 1) (x) e_b, (..., n + 1, 4, 3)
-        tm = topo.twist_map
-        if tm.ndim == 2:  # one map for all bodies: one product over every body and state
-            pl.Sr = (Oe.reshape(-1, 12) @ tm).reshape(lead + (m, 3, 4))
-        else:
-            pl.Sr = (Oe.reshape(lead + (m, 1, 12)) @ tm).reshape(lead + (m, 3, 4))
+        R = (Oe.reshape(-1, 12) @ topo.twist_map).reshape(lead + (m * 24,))
+        pl.Sr = R.take(topo.twist_pick, axis=-1).reshape(lead + (m, 3, 4))
         pl.S = pl.Sr[..., :-1, :, :]
     return pl.S
 

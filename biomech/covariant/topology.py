@@ -42,9 +42,11 @@ class Topology:
             and the pseudo-inertia P_i^loc = [[sum m r r^T, m rho], [m rho^T, m]] about O_i (from
             m_i, rho_i and J_Ci: sum m r r^T = 1/2 tr(J_C) 1 - J_C + m rho rho^T); row n (the
             root frame) zero. One product X_i @ columns_i gives e_i, (C_i, 1) and X_i P_i^loc.
-        twist_map: (n + 1, 12, 12): S_b.flat = (O_b, 1) (x) e_b @ twist_map[b] (module
-            :mod:`spatial`), the bilinear form xibar_b [e_b^d], xibar_b O_b x e_b + xi_b e_b;
-            (12, 12), one map for every body, when all joints are of one kind.
+        twist_map: (12, 24): S_b.flat = ((O_b, 1) (x) e_b) @ twist_map[:, 12:] for a prismatic
+            joint b, @ twist_map[:, :12] for a revolute one (module :mod:`spatial`): the bilinear
+            form xibar_b [e_b^d], xibar_b O_b x e_b + xi_b e_b.
+        twist_pick: ((n + 1) * 12,) int: Sr.flat = R.flat[twist_pick] picks each body's kind from
+            R = ((O, 1) (x) e) @ twist_map of shape (n + 1, 24).
         xi: (n,) the joint kinds xi_i of section 3.1.
         metric_index: (n * n,) int: a.flat = U.flat[metric_index] for U (n + 1, n) with
             U[a, b] = <S_a, S_b Pc_b> and row n zero: U[a, b] for a <= b, U[b, a] for b < a, and
@@ -75,6 +77,7 @@ class Topology:
     coef_index: np.ndarray
     columns: np.ndarray
     twist_map: np.ndarray
+    twist_pick: np.ndarray
     xi: np.ndarray
     metric_index: np.ndarray
     rates: np.ndarray
@@ -143,13 +146,13 @@ class Topology:
         eps = np.zeros((3, 3, 3))
         eps[0, 1, 2] = eps[1, 2, 0] = eps[2, 0, 1] = 1.0
         eps[0, 2, 1] = eps[2, 1, 0] = eps[1, 0, 2] = -1.0
-        tm = np.zeros((n + 1, 4, 3, 3, 4))  # [b, i of (O, 1), j of e, row, column of S_b]
-        tm[:n, 3, :, :, :3] = -xib[:, None, None, None] * eps.transpose(2, 0, 1)  # [e^d]
-        tm[:n, :3, :, :, 3] = xib[:, None, None, None] * eps.transpose(1, 2, 0)  # O x e
-        tm[:n, 3, :, :, 3] = data.xi[:, None, None] * np.eye(3)  # xi e
-        twist_map = tm.reshape(n + 1, 12, 12)
-        if n and np.all(data.xi == data.xi[0]):
-            twist_map = twist_map[0].copy()  # the root's row, (O, 1) (x) 0, is zero under any map
+        tm = np.zeros((4, 3, 2, 3, 4))  # [i of (O, 1), j of e, kind, row, column of S_b]
+        tm[3, :, 0, :, :3] = -eps.transpose(2, 0, 1)  # revolute: [e^d]
+        tm[:3, :, 0, :, 3] = eps.transpose(1, 2, 0)  # revolute: O x e
+        tm[3, :, 1, :, 3] = np.eye(3)  # prismatic: e
+        twist_map = tm.reshape(12, 24)
+        pick = 24 * np.arange(n + 1)[:, None] + np.arange(12)[None, :]
+        twist_pick = (pick + 12 * np.append(data.xi > 0.5, False)[:, None]).ravel()
         lo, hi = np.minimum.outer(i, i), np.maximum.outer(i, i)
         metric_index = np.where(comparable, lo * n + hi, n * n).ravel()
         eye = np.eye(n)
@@ -183,6 +186,7 @@ class Topology:
             coef_index,
             columns,
             twist_map,
+            twist_pick,
             np.asarray(data.xi, dtype=float),
             metric_index,
             rates,
