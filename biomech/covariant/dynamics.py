@@ -73,8 +73,10 @@ def inverse_dynamics(
     r_dd = (A_i + V_i V_i) r, with V_i = sum_{b<=i} S_b qd^b and
     A_i = sum_{b<=i} (S_b qdd^b + [V_b, S_b] qd^b) (twists S of :mod:`spatial`; V V r is the
     adjoint-vector part of eq. 2). Hence Q_c = sum_{i>=c} <S_c, (A_i + V_i V_i - G) P_i> with P_i
-    the pseudo-inertia and G the gravity matrix. Evaluated without forming a or Gamma, O(n^2) per
-    state; tests check it against ``a @ qdd + einsum(Gamma, qd, qd) + g`` and Pinocchio's rnea.
+    the pseudo-inertia and G = [[0, g], [0, 0]] the gravity matrix (G [r; 1] = [g; 0]). Evaluated
+    without forming a or Gamma, O(n^2) per state, in few numpy calls: the velocity terms of all
+    bodies as one stacked product (``topo.rates``, ``topo.acc_sum``); tests check it against
+    ``a @ qdd + einsum(Gamma, qd, qd) + g`` and Pinocchio's rnea.
 
     Returns:
         (..., n) Q, N m (revolute) or N (prismatic).
@@ -92,7 +94,7 @@ def inverse_dynamics(
     acc += (topo.S * qdd[..., None, :]) @ Sf
     acc[..., 3::4] -= g
     F = topo.S.T @ (acc.reshape(S.shape) @ pseudo_inertias(topo, pl)).reshape(Sf.shape)
-    return np.vecdot(Sf, F)
+    return (Sf * F).sum(axis=-1)
 
 
 #: a Cholesky pivot of a below this fraction of its largest diagonal entry means a singular metric
