@@ -89,9 +89,9 @@ class Chain:
         """fn(*arrays) evaluated BATCH_BLOCK states at a time (arrays of shape (..., n), already
         checked), the results written into one output array of the same leading shape."""
         lead = arrays[0].shape[:-1]
-        N = math.prod(lead)
-        if N <= BATCH_BLOCK:
+        if len(lead) < 1 or (len(lead) == 1 and lead[0] <= BATCH_BLOCK):
             return fn(*arrays)
+        N = math.prod(lead)
         flat = [a.reshape(N, a.shape[-1]) for a in arrays]
         first = fn(*(a[:BATCH_BLOCK] for a in flat))
         out = np.empty((N,) + first.shape[1:])
