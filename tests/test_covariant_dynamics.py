@@ -176,6 +176,54 @@ def test_batched_dynamics_equal_single_states(chain, rng):
         assert_close(fn(*args), np.stack([fn(*a) for a in zip(*args)]), what=fn.__name__)
 
 
+def test_batches_larger_than_a_block_equal_single_states(chain, rng):
+    """Batches are evaluated BATCH_BLOCK states at a time (and by level-by-level placements, where
+    one state uses a triangular solve or pointer jumping): a (7, 19) batch, split into blocks
+    with a short last one, equals the states one by one."""
+    from biomech.covariant.chain import BATCH_BLOCK
+
+    shape = (7, 19)
+    assert math.prod(shape) > 2 * BATCH_BLOCK and math.prod(shape) % BATCH_BLOCK
+    states = [random_state(chain, rng) for _ in range(math.prod(shape))]
+    q, qd, qdd, Q = (np.stack(x).reshape(shape + (chain.n,)) for x in zip(*states))
+    for fn, args in [
+        (chain.metric, (q,)),
+        (chain.christoffel_first, (q,)),
+        (chain.gravity, (q,)),
+        (chain.inverse_dynamics, (q, qd, qdd)),
+        (chain.forward_dynamics, (q, qd, Q)),
+    ]:
+        single = np.stack([fn(*a) for a in zip(*(x.reshape(-1, chain.n) for x in args))])
+        assert_close(fn(*args), single.reshape(shape + single.shape[1:]), what=fn.__name__)
+
+
+def test_copies_and_threads_give_the_same_metric(chain, rng):
+    """The per-thread work buffers of one state's placements: copies, pickles and concurrent
+    threads all give the metric of the original chain, bit for bit."""
+    import copy
+    import pickle
+    import threading
+
+    qs = [random_state(chain, rng)[0] for _ in range(8)]
+    expected = [chain.metric(q) for q in qs]
+    for other in (copy.deepcopy(chain), pickle.loads(pickle.dumps(chain))):
+        assert all(np.array_equal(other.metric(q), a) for q, a in zip(qs, expected))
+    results = {}
+
+    def work(k):
+        ok = True
+        for _ in range(50):
+            ok &= all(np.array_equal(chain.metric(q), a) for q, a in zip(qs, expected))
+        results[k] = ok
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert results == {k: True for k in range(4)}
+
+
 # ---------------------------------------------------------------- double pendulum closed form
 def _double_pendulum(m1, m2, l1, lc1, lc2, I1c, I2c):
     """Planar double pendulum hanging along -z, hinges about +y (REFERENCES.md closed form)."""

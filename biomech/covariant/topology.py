@@ -17,6 +17,13 @@ from biomech.covariant.urdf import ChainData
 SOLVE_MAX_BODIES = 24
 
 
+class Scratch(threading.local):
+    """Per-thread work buffers of one chain; copies and pickles start empty."""
+
+    def __reduce__(self):
+        return (Scratch, ())
+
+
 @dataclass(frozen=True)
 class Topology:
     """Ancestry and constant arrays of a tree of n one-DOF joints.
@@ -86,7 +93,7 @@ class Topology:
     solve_scatter: np.ndarray | None
     basis_neg: np.ndarray
     solve_gather: np.ndarray
-    scratch: threading.local
+    scratch: Scratch
     levels: tuple[tuple, ...]
 
     @classmethod
@@ -195,6 +202,6 @@ class Topology:
             scatter if use_solve else None,
             -np.ascontiguousarray(B.reshape(4, n + 1, 16).transpose(1, 0, 2))[:n],
             gather,
-            threading.local(),
+            Scratch(),
             tuple(levels),
         )
