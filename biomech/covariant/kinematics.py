@@ -34,7 +34,7 @@ class Placements:
         Sr: (..., n + 1, 3, 4) twists with the root frame's zero twist as row n (S is a view).
     """
 
-    __slots__ = ("Xr", "XC", "xi", "S", "P", "Pc", "Sr")
+    __slots__ = ("P", "Pc", "S", "Sr", "XC", "Xr", "xi")
 
     def __init__(self, Xr: np.ndarray, XC: np.ndarray, xi: np.ndarray):
         self.Xr, self.XC, self.xi = Xr, XC, xi

@@ -27,6 +27,7 @@ import numpy as np
 from biomech.covariant.kinematics import Placements
 from biomech.covariant.topology import Topology
 
+
 def twists(topo: Topology, pl: Placements) -> np.ndarray:
     """Top three rows of the joint twists S_b in the root frame (module docstring), (..., n, 3, 4).
 

@@ -11,7 +11,6 @@ import numpy as np
 from biomech.covariant.rodrigues import skew
 from biomech.covariant.urdf import ChainData
 
-
 #: bodies (root frame included) up to which one state's placements are a triangular solve rather
 #: than pointer jumping (the solve's cost grows as n^2, the jumps' as n log2(depth))
 SOLVE_MAX_BODIES = 24
