@@ -46,7 +46,7 @@ def test_check_urdf_accepts_it(name):
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_yourdfpy_loads_it_with_the_same_joints(name):
-    yourdfpy = pytest.importorskip("yourdfpy")
+    import yourdfpy
     robot = yourdfpy.URDF.load(str(biomech.models.urdf_path(name)), load_meshes=False, build_scene_graph=True)
     m = biomech.load(name)
     assert sorted(robot.actuated_joint_names) == sorted(m.joint_names)
@@ -113,7 +113,7 @@ def test_mujoco_mass_matrix_and_gravity_agree_with_pinocchio(name, rng):
 def test_pybullet_mass_matrix_and_gravity_agree_with_pinocchio(name, rng):
     """PyBullet reads the same file (inertia from the file; every link, also a massless virtual
     one, carries an explicit <inertial>, else PyBullet would give it 1 kg)."""
-    pybullet = pytest.importorskip("pybullet")
+    import pybullet
     m = biomech.load(name)
     client = pybullet.connect(pybullet.DIRECT)
     try:
