@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from biomech.atomic import atomic_path
+
 
 def _pyplot():
     import matplotlib
@@ -16,6 +18,16 @@ def _pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _save(plt, fig, path: str | Path) -> Path:
+    """Lay out ``fig``, write it to ``path`` whole (biomech.atomic) and release it."""
+    fig.tight_layout()
+    path = Path(path)
+    with atomic_path(path, suffix=".png") as tmp:
+        fig.savefig(tmp, format="png", dpi=130)
+    plt.close(fig)
+    return path
 
 
 def _pen_down_pieces(t_mask: np.ndarray, xy: np.ndarray) -> list[np.ndarray]:
@@ -43,11 +55,7 @@ def fig14(w, path: str | Path) -> Path:
     ax.set_ylabel("y [mm]")
     ax.set_title(f"Fig. 14 - {p.path.text!r}: prescribed vs basic configuration", fontsize=10)
     ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def fig15(w, path: str | Path) -> Path:
@@ -66,11 +74,7 @@ def fig15(w, path: str | Path) -> Path:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
     axes[0].set_title(f"Fig. 15 - time histories of the redundant joints ({w.method})")
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def fig_compare(runs, path: str | Path) -> Path:
@@ -86,8 +90,4 @@ def fig_compare(runs, path: str | Path) -> Path:
         ax.legend(fontsize=8)
     axes[-1].set_xlabel("t [s]")
     axes[0].set_title("DP vs pseudo-inverse: accelerations of the high-inertia joints")
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
