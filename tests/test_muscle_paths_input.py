@@ -227,3 +227,20 @@ def test_unnamed_muscles_points_and_wraps_get_opensims_names(tmp_path, pattern, 
     assert ours.name == theirs.getName()
     assert ours.path.points[0].name == path.getPathPointSet().get(0).getName()
     assert ours.path.wraps[0].name == path.getWrapSet().get(0).getName()
+
+
+def test_bad_arguments_of_the_wrap_surfaces():
+    """The cylinder and sphere of path_wrap called directly: end points that are not three
+    numbers and quadrants that do not exist are one-line errors (the compiled kernels behind
+    them would read past a short array)."""
+    from biomech.muscles import path_wrap as pw
+
+    p = [0.05, 0.0, 0.0]
+    with pytest.raises(InvalidInputError, match=r"^p1 must be 3 numbers \(a point in m\), got sh"):
+        pw.cylinder([0.05, 0.0], p, 0.02, 1.0, 0, 0, True)
+    with pytest.raises(InvalidInputError, match=r"^p2 must be 3 numbers .*, got a str$"):
+        pw.sphere(p, "0 0 1", 0.02, 0, 0)
+    with pytest.raises(InvalidInputError, match="quadrant must be axis 0, 1 or 2 .* got axis 3"):
+        pw.cylinder(p, p, 0.02, 1.0, 3, 1, True)
+    with pytest.raises(InvalidInputError, match="sign -1, 0 .* or \\+1, got axis 1, sign 2$"):
+        pw.sphere(p, p, 0.02, 1, 2)

@@ -38,6 +38,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from biomech.errors import InvalidInputError
+
 NO_WRAP, INSIDE_RADIUS, WRAPPED, MANDATORY_WRAP = 0, 1, 2, 3
 
 #: (code, r1, r2, length): the tangent points are None when the segment does not wrap
@@ -349,14 +351,34 @@ def cylinder(
     """Wrap the segment p1-p2 over a cylinder (``radius``, ``length`` along z, m) as OpenSim's
     ``WrapCylinder::wrapLine``; ``adjust``: slide the tangent points until the helix is tangent
     (OpenSim does when the path has more than one wrap). Returns (code, r1, r2, length)."""
+    axis, sign = _quadrant(axis, sign)
     code, r1, r2, wrap_length = cylinder_kernel(
-        _vec3(p1), _vec3(p2), float(radius), float(length), int(axis), int(sign), bool(adjust)
+        _vec3("p1", p1), _vec3("p2", p2), float(radius), float(length), axis, sign, bool(adjust)
     )
     return _wrap(code, r1, r2, wrap_length)
 
 
-def _vec3(p: ArrayLike) -> NDArray[np.float64]:
-    return np.ascontiguousarray(p, dtype=np.float64)
+def _vec3(name: str, p: ArrayLike) -> NDArray[np.float64]:
+    """``p`` as the contiguous float64 3-vector the kernels take."""
+    try:
+        v = np.ascontiguousarray(p, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidInputError(
+            f"{name} must be 3 numbers (a point in m), got a {type(p).__name__}"
+        ) from None
+    if v.shape != (3,):
+        raise InvalidInputError(f"{name} must be 3 numbers (a point in m), got shape {v.shape}")
+    return v
+
+
+def _quadrant(axis: int, sign: int) -> tuple[int, int]:
+    """(axis, sign) checked: 0, 1 or 2 and -1, 0 or +1."""
+    if axis not in (0, 1, 2) or sign not in (-1, 0, 1):
+        raise InvalidInputError(
+            f"the quadrant must be axis 0, 1 or 2 and sign -1, 0 (all sides) or +1, got axis "
+            f"{axis!r}, sign {sign!r}"
+        )
+    return int(axis), int(sign)
 
 
 def _wrap(code: int, r1: NDArray[np.float64], r2: NDArray[np.float64], length: float) -> Wrap:
@@ -538,7 +560,8 @@ def sphere(p1: ArrayLike, p2: ArrayLike, radius: float, axis: int, sign: int) ->
     are those of the plane through p1, p2 and the centre nearest each other (on the active side
     for a quadrant) and the path is the great-circle arc between them (OpenSim counts a wrap to
     the far side as -(2 pi - angle) radius). Returns (code, r1, r2, length)."""
+    axis, sign = _quadrant(axis, sign)
     code, r1, r2, wrap_length = sphere_kernel(
-        _vec3(p1), _vec3(p2), float(radius), int(axis), int(sign)
+        _vec3("p1", p1), _vec3("p2", p2), float(radius), axis, sign
     )
     return _wrap(code, r1, r2, wrap_length)
