@@ -4,6 +4,7 @@ body with a wrap object), and the shortest paths of plane geometry where they ar
 import numpy as np
 import opensim as osim
 import pytest
+from numba import njit
 
 from biomech.muscles import path_ellipsoid
 from biomech.muscles import path_wrap as pw
@@ -114,6 +115,46 @@ def test_wraps_in_a_plane_are_the_shortest_path():
         if h == 0:
             length, wrapped = ours("sphere", p1 - [0, 0, z], p2 - [0, 0, z], "all", False)
             assert wrapped and abs(length - flat) <= PATH_LENGTH_M
+
+
+@njit
+def cylinder_and_sphere_in_numba(segments, axis, sign, adjust):
+    """A compiled caller of the cylinder and sphere kernels, as the path's compiled evaluation:
+    per segment (code, r1, r2, length) of the cylinder and of the sphere in one row each."""
+    out = np.empty((2, segments.shape[0], 8))
+    for k in range(segments.shape[0]):
+        p1, p2 = segments[k, 0], segments[k, 1]
+        for i in range(2):
+            if i == 0:
+                code, r1, r2, length = pw.cylinder_kernel(p1, p2, R, 1.0, axis, sign, adjust)
+            else:
+                code, r1, r2, length = pw.sphere_kernel(p1, p2, R, axis, sign)
+            out[i, k, 0], out[i, k, 1:4], out[i, k, 4:7], out[i, k, 7] = code, r1, r2, length
+    return out
+
+
+def test_the_kernels_run_inside_numba_as_the_wrappers():
+    """Called from compiled code, the kernels give what ``cylinder`` and ``sphere`` give (the
+    wrappers compared with OpenSim above) to the bit, zeros where the segment does not wrap."""
+    rng = np.random.default_rng(5)
+    ends = np.array([*segments(rng, 8), ([0.01, 0.0, 0.0], [-0.1, 0.0, 0.0])])
+    codes = set()
+    for axis, sign in QUADRANTS.values():
+        for adjust in (False, True):
+            rows = cylinder_and_sphere_in_numba(ends, axis, sign, adjust)
+            for (p1, p2), cyl, sph in zip(ends, *rows, strict=True):
+                theirs = (
+                    pw.cylinder(p1, p2, R, 1.0, axis, sign, adjust),
+                    pw.sphere(p1, p2, R, axis, sign),
+                )
+                for row, (code, r1, r2, length) in zip((cyl, sph), theirs, strict=True):
+                    codes.add(code)
+                    assert row[0] == code and row[7] == length
+                    if code in (pw.WRAPPED, pw.MANDATORY_WRAP):
+                        assert (row[1:4] == r1).all() and (row[4:7] == r2).all()
+                    else:
+                        assert r1 is None and r2 is None and not row[1:7].any()
+    assert codes == {pw.NO_WRAP, pw.INSIDE_RADIUS, pw.WRAPPED, pw.MANDATORY_WRAP}
 
 
 def through_ellipsoid(rng, n):

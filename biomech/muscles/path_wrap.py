@@ -66,7 +66,8 @@ _mk = tuple.__new__
 
 
 class _V(tuple):
-    """A 3-vector as plain floats with the vector operators (the ellipsoid's Python code)."""
+    """A 3-vector as plain floats with the vector operators, for Python code on one small
+    vector at a time (numpy's overhead dominates there)."""
 
     __slots__ = ()
 
