@@ -40,17 +40,25 @@ the ellipsoid (some segments with a quadrant), where OpenSim's length is NaN, is
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from math import acos, cos, inf, pi, sin, sqrt
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numba import njit, types
+from numba.np.linalg import _LAPACK, F_INT_nptype
+from numpy.typing import ArrayLike, NDArray
 
 from biomech.errors import BiomechError
-from biomech.muscles.path_wrap import _V, INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, ROUNDOFF, Wrap
+from biomech.muscles.path_wrap import INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, ROUNDOFF, Wrap
 
-#: the path wrap methods OpenSim accepts (its default is hybrid)
+#: the path wrap methods OpenSim accepts (its default is hybrid); the kernel takes the index
 METHODS = ("hybrid", "midpoint", "axial")
+HYBRID, MIDPOINT, AXIAL = 0, 1, 2  # their indices
+#: :func:`ellipsoid_kernel`'s code when a nearest-point iteration did not converge (r1: the
+#: point, in the scaled units of the module doc)
+NOT_CONVERGED = -1
+#: :func:`ellipsoid_kernel`'s code when the surface path leaves the surface (r1, r2: the
+#: tangent points, m)
+LEAVES_SURFACE = -2
 #: OpenSim: an end point this far inside the surface (in x^T A^-2 x - 1) is inside
 INSIDE = 1e-4
 #: OpenSim: ends whose directions from the centre differ by less than this in 1 - cos do not wrap
@@ -78,29 +86,66 @@ CLOSEST_ITERATIONS, CLOSEST_TOLERANCE = 64, 1e-9
 #: SimTK's machine epsilon: shorter vectors normalise to zero (OpenSim's NormalizeOrZero)
 EPS = float(np.finfo(float).eps)
 
+_T3 = tuple[float, float, float]  # a 3-vector inside the kernels
+_GESV = _LAPACK().numba_xgesv(types.float64)  # LAPACK's dgesv, as numba's np.linalg calls it
+
 
 class EllipsoidError(BiomechError):
-    """OpenSim's nearest-point iteration did not converge (OpenSim would reuse a stale point)."""
+    """OpenSim's nearest-point iteration did not converge (OpenSim would reuse a stale point),
+    or the path on the surface leaves it (OpenSim's length is NaN)."""
 
 
-def _normalize(v: Sequence[float]) -> _V:
+@njit(cache=True)
+def _add(a: _T3, b: _T3) -> _T3:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@njit(cache=True)
+def _sub(a: _T3, b: _T3) -> _T3:
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@njit(cache=True)
+def _dot(a: _T3, b: _T3) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(cache=True)
+def _cross(a: _T3, b: _T3) -> _T3:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(cache=True)
+def _with(v: _T3, i: int, x: float) -> _T3:
+    """v with its component i replaced by x."""
+    return (x if i == 0 else v[0], x if i == 1 else v[1], x if i == 2 else v[2])
+
+
+@njit(cache=True)
+def _normalize(v: _T3) -> _T3:
     """OpenSim's ``NormalizeOrZero``: v times 1 / |v|, or zero below machine epsilon."""
-    x, y, z = v
+    x, y, z = v[0], v[1], v[2]
     mag = sqrt(x * x + y * y + z * z)
     if mag >= EPS:
         k = 1.0 / mag
-        return _V(x * k, y * k, z * k)
-    return _V(0.0, 0.0, 0.0)
+        return (x * k, y * k, z * k)
+    return (0.0, 0.0, 0.0)
 
 
-def _cross(a: Sequence[float], b: Sequence[float]) -> _V:
-    return _V(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+@njit(cache=True)
+def _clip(x: float) -> float:
+    """min(1, max(-1, x)) as Python's min and max take it (the first argument unless the
+    second compares beyond it)."""
+    lo = x if x > -1.0 else -1.0
+    return lo if lo < 1.0 else 1.0
 
 
+@njit(cache=True)
 def _near_zero(x: float) -> bool:
     return abs(0.0 - x) <= ROUNDOFF
 
 
+@njit(cache=True)
 def _closest_on_ellipse(a: float, b: float, u: float, v: float) -> tuple[float, float]:
     """The point of the ellipse (x/a)^2 + (y/b)^2 = 1 nearest (u, v) (OpenSim's
     ``closestPointToEllipse``, points on an axis handled apart)."""
@@ -108,7 +153,9 @@ def _closest_on_ellipse(a: float, b: float, u: float, v: float) -> tuple[float, 
     a2u2, b2v2 = a2 * (u * u), b2 * (v * v)
     near_x, near_y = _near_zero(u), _near_zero(v)
     if near_x and near_y:
-        return ((-a if u < 0.0 else a), v) if a < b else (u, (-b if v < 0.0 else b))
+        if a < b:
+            return (-a if u < 0.0 else a), v
+        return u, (-b if v < 0.0 else b)
     if near_x:
         if a >= b or abs(v) >= b - a2 / b:
             return u, (b if v >= 0 else -b)
@@ -134,170 +181,159 @@ def _closest_on_ellipse(a: float, b: float, u: float, v: float) -> tuple[float, 
     return a2 * u / P, b2 * v / Q
 
 
-def _closest(a: _V, dims: _V, p: Sequence[float], axis: int = -1) -> _V:
-    """The point of the ellipsoid of semi-axes ``a`` nearest p (OpenSim's ``findClosestPoint``):
-    on the coordinate plane ``axis`` (or the one p lies on, the narrowest of them by the
-    unscaled ``dims``) the nearest point of that ellipse, else Newton's iteration on the
-    Lagrange multiplier t."""
-    u, v, w = p
+@njit(cache=True)
+def _nearest(a: _T3, dims: _T3, p: _T3, axis: int) -> tuple[bool, _T3]:
+    """(converged, the point of the ellipsoid of semi-axes ``a`` nearest p, or p itself when
+    not converged) (OpenSim's ``findClosestPoint``): on the coordinate plane ``axis`` (-1: the
+    one p lies on, the narrowest of them by the unscaled ``dims``) the nearest point of that
+    ellipse, else Newton's iteration on the Lagrange multiplier t, at most
+    ``CLOSEST_ITERATIONS`` steps."""
+    u, v, w = p[0], p[1], p[2]
     if axis < 0:
         least = inf
         for i in range(3):
             if _near_zero(p[i]):
-                radii = sum(dims[j] for j in range(3) if j != i)
+                radii = 0.0
+                for j in range(3):
+                    if j != i:
+                        radii += dims[j]
                 if least > radii:
                     axis, least = i, radii
     if axis == 0:
         y, z = _closest_on_ellipse(a[1], a[2], v, w)
-        return _V(u, y, z)
+        return True, (u, y, z)
     if axis == 1:
         z, x = _closest_on_ellipse(a[2], a[0], w, u)
-        return _V(x, v, z)
+        return True, (x, v, z)
     if axis == 2:
         x, y = _closest_on_ellipse(a[0], a[1], u, v)
-        return _V(x, y, w)
-    a_, b_, c_ = a
+        return True, (x, y, w)
+    a_, b_, c_ = a[0], a[1], a[2]
     a2, b2, c2 = a_ * a_, b_ * b_, c_ * c_
     a2u2, b2v2, c2w2 = a2 * (u * u), b2 * (v * v), c2 * (w * w)
     if (u / a_) * (u / a_) + (v / b_) * (v / b_) + (w / c_) * (w / c_) < 1.0:
         t = 0.0
     else:
-        t = max(a_, b_, c_) * sqrt(u * u + v * v + w * w)
+        t = max(a_, max(b_, c_)) * sqrt(u * u + v * v + w * w)
     for _ in range(CLOSEST_ITERATIONS):
         P, Q, R = t + a2, t + b2, t + c2
         P2, Q2, R2 = P * P, Q * Q, R * R
         f = P2 * Q2 * R2 - a2u2 * Q2 * R2 - b2v2 * P2 * R2 - c2w2 * P2 * Q2
         if abs(f) < CLOSEST_TOLERANCE:
-            return _V(a2 * u / P, b2 * v / Q, c2 * w / R)
+            return True, (a2 * u / P, b2 * v / Q, c2 * w / R)
         PQ, PR, QR, PQR = P * Q, P * R, Q * R, P * Q * R
         fp = 2.0 * (
             PQR * (QR + PR + PQ) - a2u2 * QR * (Q + R) - b2v2 * PR * (P + R) - c2w2 * PQ * (P + Q)
         )
         t -= f / fp
-    raise _not_converged(dims, p)
+    return False, p
 
 
-def _not_converged(dims: _V, p: Sequence[float]) -> EllipsoidError:
-    return EllipsoidError(
-        f"the nearest point of the ellipsoid {tuple(dims)} to {tuple(p)} did not converge in "
-        f"{CLOSEST_ITERATIONS} Newton steps (OpenSim would reuse a stale point there)"
-    )
+@njit(cache=True)
+def _fan_sum(r1: _T3, r1r2: _T3, a: _T3, dims: _T3) -> tuple[bool, _T3]:
+    """(converged, the sum of the unit vectors from the chord points r1 + (i / ``FAN_SAMPLES``)
+    r1r2, i = 1 .. ``FAN_SAMPLES`` - 2, to their nearest surface points, summed in order; or
+    the first chord point whose nearest point did not converge)."""
+    sx = sy = sz = 0.0
+    for i in range(1, FAN_SAMPLES - 1):
+        tt = i / FAN_SAMPLES
+        sv = (r1[0] + tt * r1r2[0], r1[1] + tt * r1r2[1], r1[2] + tt * r1r2[2])
+        ok, c = _nearest(a, dims, sv, -1)
+        if not ok:
+            return False, sv
+        blade = _normalize(_sub(c, sv))
+        sx, sy, sz = sx + blade[0], sy + blade[1], sz + blade[2]
+    return True, (sx, sy, sz)
 
 
-_FAN_T = np.arange(1, FAN_SAMPLES - 1) / FAN_SAMPLES  # the fan's chord parameters
+@njit(cache=True)
+def _inverse(m: NDArray[np.float64]) -> NDArray[np.float64]:
+    """m^-1 as ``np.linalg.inv`` computes it (LAPACK's gesv on the identity; numpy's and
+    numba's use the same OpenBLAS routine and agree to the bit), without numba's test that m
+    is finite: where the damping of the tangent-point iteration overflows, m is infinite and
+    the iteration goes on with LAPACK's answer, as numpy's and OpenSim's."""
+    n = m.shape[0]
+    lu = np.asfortranarray(m)
+    x = np.asfortranarray(np.eye(n))
+    pivots = np.empty(n, dtype=F_INT_nptype)
+    if _GESV(ord("d"), n, n, lu.ctypes, n, pivots.ctypes, x.ctypes, n) != 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    return x
 
 
-def _fan(r1: _V, r1r2: _V, a: _V, dims: _V) -> _V:
-    """The sum of the unit vectors from the chord points r1 + (i / ``FAN_SAMPLES``) r1r2,
-    i = 1 .. ``FAN_SAMPLES`` - 2, to their nearest surface points (:func:`_closest`), summed in
-    order: the same arithmetic as one :func:`_closest` per point, run on all points at once
-    (a point keeps its t from the Newton step where its own |f| fell below the tolerance)."""
-    u, v, w = (r1[j] + _FAN_T * r1r2[j] for j in range(3))
-    near = (np.abs(u) <= ROUNDOFF) | (np.abs(v) <= ROUNDOFF) | (np.abs(w) <= ROUNDOFF)
-    a_, b_, c_ = a
-    a2, b2, c2 = a_ * a_, b_ * b_, c_ * c_
-    inside = (u / a_) * (u / a_) + (v / b_) * (v / b_) + (w / c_) * (w / c_) < 1.0
-    t = np.where(inside, 0.0, max(a_, b_, c_) * np.sqrt(u * u + v * v + w * w))
-    # the points on a coordinate plane are solved on its ellipse below; here they stand at
-    # (a, 0, 0) with t = 0, where f is 0 exactly
-    t[near] = 0.0
-    un, vn, wn = np.where(near, a_, u), np.where(near, 0.0, v), np.where(near, 0.0, w)
-    a2u2, b2v2, c2w2 = a2 * (un * un), b2 * (vn * vn), c2 * (wn * wn)
-    axes2 = np.array([[a2], [b2], [c2]])
-    for _ in range(CLOSEST_ITERATIONS):
-        PQR = t + axes2
-        P, Q, R = PQR
-        P2, Q2, R2 = PQR * PQR
-        f = P2 * Q2 * R2 - a2u2 * Q2 * R2 - b2v2 * P2 * R2 - c2w2 * P2 * Q2
-        going = ~(np.abs(f) < CLOSEST_TOLERANCE)
-        if not going.any():
-            break
-        PQ, PR, QR = P * Q, P * R, Q * R
-        fp = 2.0 * (
-            PQ * R * (QR + PR + PQ)
-            - a2u2 * QR * (Q + R)
-            - b2v2 * PR * (P + R)
-            - c2w2 * PQ * (P + Q)
-        )
-        t = t - np.divide(f, fp, out=np.zeros_like(t), where=going)
-    else:
-        j = int(np.flatnonzero(going)[0])
-        raise _not_converged(dims, (float(u[j]), float(v[j]), float(w[j])))
-    P, Q, R = t + a2, t + b2, t + c2
-    x, y, z = a2 * u / P - u, b2 * v / Q - v, c2 * w / R - w
-    for i in np.flatnonzero(near):
-        x[i], y[i], z[i] = _closest(a, dims, _V(u[i], v[i], w[i])) - _V(u[i], v[i], w[i])
-    mag = np.sqrt(x * x + y * y + z * z)
-    k = np.where(mag >= EPS, 1.0 / np.where(mag >= EPS, mag, 1.0), 0.0)
-    blades = np.stack((x * k, y * k, z * k))
-    return _V(*np.cumsum(blades, axis=1)[:, -1])  # (cumsum: left to right, as the loop)
+@njit(cache=True)
+def _residuals(
+    x: float, y: float, z: float, d1: float, a: _T3, p: _T3, vs: _T3, vs4: float
+) -> tuple[float, float, float, float, float]:
+    """The tangent point's residuals (in the plane vs . x + vs4 = 0, on the surface, the
+    tangent plane n . x + d1 = 0 through r and through p, n = 2 A^-2 r) and their sum of
+    squares."""
+    ax, ay, az = a[0], a[1], a[2]
+    nx, ny, nz = 2.0 * x / (ax * ax), 2.0 * y / (ay * ay), 2.0 * z / (az * az)
+    u, v, w = x / ax, y / ay, z / az
+    e0 = vs[0] * x + vs[1] * y + vs[2] * z + vs4
+    e1 = -1.0 + u * u + v * v + w * w
+    e2 = nx * x + ny * y + nz * z + d1
+    e3 = nx * p[0] + ny * p[1] + nz * p[2] + d1
+    return e0, e1, e2, e3, e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3
 
 
-def _tangent_point(pe: float, r0: _V, p: _V, a: _V, vs: _V, vs4: float) -> _V:
+@njit(cache=True)
+def _tangent_point(pe: float, r0: _T3, p: _T3, a: _T3, vs: _T3, vs4: float) -> _T3:
     """The tangent point from p in the plane vs . x + vs4 = 0, from the start r0 (OpenSim's
     ``calcTangentPoint``: a Levenberg-Marquardt iteration in (r, d1) with its step damping
     near the line from p to the centre); ``pe`` = p^T A^-2 p - 1."""
     if abs(pe) < ON_SURFACE:
         return p
-    ax, ay, az = a
-    aa = (ax * ax, ay * ay, az * az)
-    px, py, pz = p
-    vx, vy, vz = vs
-
-    def residuals(x: float, y: float, z: float, d1: float) -> tuple[list[float], float]:
-        """The residuals (in the plane, on the surface, the tangent plane n . x + d1 = 0
-        through r and through p, n = 2 A^-2 r) and their sum of squares."""
-        nx, ny, nz = 2.0 * x / aa[0], 2.0 * y / aa[1], 2.0 * z / aa[2]
-        u, v, w = x / ax, y / ay, z / az
-        e = [
-            vx * x + vy * y + vz * z + vs4,
-            -1.0 + u * u + v * v + w * w,
-            nx * x + ny * y + nz * z + d1,
-            nx * px + ny * py + nz * pz + d1,
-        ]
-        return e, e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3]
-
-    x, y, z = r0
+    aa = (a[0] * a[0], a[1] * a[1], a[2] * a[2])
+    x, y, z = r0[0], r0[1], r0[2]
     d1 = -(2.0 * x / aa[0] * x + 2.0 * y / aa[1] * y + 2.0 * z / aa[2] * z)
-    e, ssq = residuals(x, y, z, d1)
+    e0, e1, e2, e3, ssq = _residuals(x, y, z, d1, a, p, vs, vs4)
     ssqo = ssq
     alpha = 0.01
     p1m = _normalize(p)
     nit = 0
-    jp = [2.0 * p[i] / aa[i] for i in range(3)]
+    J = np.zeros((4, 4))  # OpenSim's dedth: d residual j / d unknown i, the unknowns r and d1
+    J[3, 2] = J[3, 3] = 1.0
+    for i in range(3):
+        J[i, 0] = vs[i]
+        J[i, 3] = 2.0 * p[i] / aa[i]
+    JJ = np.empty((4, 4))
+    v = np.empty(4)
+    diag = np.empty(4)
+    vt = np.empty(4)
     while ssq > TANGENT_TOLERANCE and nit < TANGENT_ITERATIONS:
         nit += 1
-        # OpenSim's dedth: d residual j / d unknown i, the unknowns r and d1
-        J = [
-            [vs[i], 2.0 * r / aa[i], 2.0 * (2.0 * r) / aa[i], jp[i]]
-            for i, r in enumerate((x, y, z))
-        ]
-        J.append([0.0, 0.0, 1.0, 1.0])
-        p1r1 = _normalize((px - x, py - y, pz - z))
-        pcos = p1r1 @ p1m
-        dd = 1.0 - pcos**100 if pcos > 0.1 else 1.0
-        v = [0.0 - Ji[0] * e[0] - Ji[1] * e[1] - Ji[2] * e[2] - Ji[3] * e[3] for Ji in J]
-        JJ = [
-            [Ji[0] * Jj[0] + Ji[1] * Jj[1] + Ji[2] * Jj[2] + Ji[3] * Jj[3] for Jj in J] for Ji in J
-        ]
-        diag = [JJ[i][i] for i in range(4)]
-        vt = [0.0] * 4
+        r = (x, y, z)
+        for i in range(3):
+            J[i, 1] = 2.0 * r[i] / aa[i]
+            J[i, 2] = 2.0 * (2.0 * r[i]) / aa[i]
+        pcos = _dot(_normalize((p[0] - x, p[1] - y, p[2] - z)), p1m)
+        dd = 1.0 - pcos**100.0 if pcos > 0.1 else 1.0  # (pow as Python's float ** int)
+        for i in range(4):
+            v[i] = 0.0 - J[i, 0] * e0 - J[i, 1] * e1 - J[i, 2] * e2 - J[i, 3] * e3
+            for j in range(4):
+                JJ[i, j] = (
+                    J[i, 0] * J[j, 0] + J[i, 1] * J[j, 1] + J[i, 2] * J[j, 2] + J[i, 3] * J[j, 3]
+                )
+            diag[i] = JJ[i, i]
+        vt[:] = 0.0
         steps = 0
         while ssq >= ssqo and steps < TANGENT_STEPS:
             for i in range(4):
-                JJ[i][i] = diag[i] * (1.0 + alpha)
-            inv = np.linalg.inv(np.array(JJ)).tolist()
-            vt = [
-                0.0
-                + dd * inv_i[0] * v[0] / 16.0
-                + dd * inv_i[1] * v[1] / 16.0
-                + dd * inv_i[2] * v[2] / 16.0
-                + dd * inv_i[3] * v[3] / 16.0
-                for inv_i in inv
-            ]
+                JJ[i, i] = diag[i] * (1.0 + alpha)
+            inv = _inverse(JJ)
+            for i in range(4):
+                vt[i] = (
+                    0.0
+                    + dd * inv[i, 0] * v[0] / 16.0
+                    + dd * inv[i, 1] * v[1] / 16.0
+                    + dd * inv[i, 2] * v[2] / 16.0
+                    + dd * inv[i, 3] * v[3] / 16.0
+                )
             x, y, z, d1 = x + vt[0], y + vt[1], z + vt[2], d1 + vt[3]
             ssqo = ssq
-            e, ssq = residuals(x, y, z, d1)
+            e0, e1, e2, e3, ssq = _residuals(x, y, z, d1, a, p, vs, vs4)
             alpha *= 4.0
             steps += 1
         alpha /= 8.0
@@ -307,83 +343,90 @@ def _tangent_point(pe: float, r0: _V, p: _V, a: _V, vs: _V, vs4: float) -> _V:
             fakt *= 2.0
             x, y, z, d1 = x + vt[0] * fakt, y + vt[1] * fakt, z + vt[2] * fakt, d1 + vt[3] * fakt
             ssqo = ssq
-            e, ssq = residuals(x, y, z, d1)
+            e0, e1, e2, e3, ssq = _residuals(x, y, z, d1, a, p, vs, vs4)
             steps += 1
         x, y, z, d1 = x - vt[0] * fakt, y - vt[1] * fakt, z - vt[2] * fakt, d1 - vt[3] * fakt
-        e, ssq = residuals(x, y, z, d1)
+        e0, e1, e2, e3, ssq = _residuals(x, y, z, d1, a, p, vs, vs4)
         ssqo = ssq
-    return _V(x, y, z)
+    return (x, y, z)
 
 
+@njit(cache=True)
 def _surface_path(
-    r1: _V, r2: _V, a: _V, vs: _V, vs4: float, far_side: bool, factor: float
-) -> tuple[list[_V], float]:
-    """(points, length) of the path on the surface from r1 to r2 in the plane vs . x + vs4 = 0
-    (OpenSim's ``CalcDistanceOnEllipsoid``): equal steps of angle about the plane's point a0 on
-    the axis most normal to it, each ray cut with the surface; the long way round with
-    ``far_side``. Scaled units; ``factor`` converts the step ``SURFACE_SEGMENT``."""
-    dr = r1 - r2
-    chord = sqrt(dr @ dr) / factor
+    r1: _T3, r2: _T3, a: _T3, vs: _T3, vs4: float, far_side: bool, factor: float
+) -> tuple[bool, int, _T3, _T3, float]:
+    """(on the surface, the number of points, the second and the last but one point, length)
+    of the path on the surface from r1 to r2 in the plane vs . x + vs4 = 0 (OpenSim's
+    ``CalcDistanceOnEllipsoid``): equal steps of angle about the plane's point a0 on the axis
+    most normal to it, each ray cut with the surface; the long way round with ``far_side``.
+    Scaled units; ``factor`` converts the step ``SURFACE_SEGMENT``. A ray that misses the
+    surface (a0 outside it, where OpenSim's length is NaN): (False, ...)."""
+    dr = _sub(r1, r2)
+    chord = sqrt(_dot(dr, dr)) / factor
     if chord < SURFACE_SEGMENT:
-        return [r1, r2], chord * factor
+        return True, 2, r2, r1, chord * factor
     segments = min(int(chord / SURFACE_SEGMENT), MAX_SEGMENTS)
     imax = 0
     for i in (1, 2):
         if abs(vs[i]) > abs(vs[imax]):
             imax = i
     mu = -vs4 / vs[imax]  # the centre is the origin
-    a0 = _V(*(mu if i == imax else 0.0 for i in range(3)))
-    ar1, ar2 = _normalize(r1 - a0), _normalize(r2 - a0)
-    phi0 = acos(min(1.0, max(-1.0, ar1 @ ar2)))
+    a0 = _with((0.0, 0.0, 0.0), imax, mu)
+    ar1, ar2 = _normalize(_sub(r1, a0)), _normalize(_sub(r2, a0))
+    phi0 = acos(_clip(_dot(ar1, ar2)))
     dphi = -(2 * pi - phi0) / segments if far_side else phi0 / segments
     vsz = _normalize(_cross(ar1, ar2))
     vsy = _cross(vsz, ar1)
-    f2 = _V(a0[0] / a[0], a0[1] / a[1], a0[2] / a[2])
-    cc = f2 @ f2 - 1.0
-    points = [r1]
+    f2 = (a0[0] / a[0], a0[1] / a[1], a0[2] / a[2])
+    cc = _dot(f2, f2) - 1.0
+    second, last = r2, r1
+    length = 0.0
     for i in range(segments - 1):
         phi = (i + 1) * dphi
         c, s = cos(phi), sin(phi)
-        ray = _V(*(ar1[j] * c + vsy[j] * s for j in range(3)))
-        f1 = _V(ray[0] / a[0], ray[1] / a[1], ray[2] / a[2])
-        aa, bb = f1 @ f1, 2.0 * (f1 @ f2)
+        ray = (ar1[0] * c + vsy[0] * s, ar1[1] * c + vsy[1] * s, ar1[2] * c + vsy[2] * s)
+        f1 = (ray[0] / a[0], ray[1] / a[1], ray[2] / a[2])
+        aa, bb = _dot(f1, f1), 2.0 * _dot(f1, f2)
         disc = bb * bb - 4.0 * aa * cc
-        if disc < 0.0:  # a0 outside the surface: OpenSim's sqrt is NaN, and so its length
-            raise EllipsoidError(
-                f"the path over the ellipsoid {tuple(x / factor for x in a)} between its "
-                f"tangent points {tuple(x / factor for x in r1)} and "
-                f"{tuple(x / factor for x in r2)} leaves the surface (OpenSim's length is NaN)"
-            )
+        if disc < 0.0:
+            return False, 0, r2, r1, 0.0
         mu3 = (-bb + sqrt(disc)) / (2.0 * aa)
-        points.append(_V(*(a0[j] + mu3 * ray[j] for j in range(3))))
-    points.append(r2)
-    length = 0.0
-    for i in range(segments):
-        d = points[i + 1] - points[i]
-        length += sqrt(d @ d)
-    return points, length
+        point = (a0[0] + mu3 * ray[0], a0[1] + mu3 * ray[1], a0[2] + mu3 * ray[2])
+        if i == 0:
+            second = point
+        d = _sub(point, last)
+        length += sqrt(_dot(d, d))
+        last = point
+    d = _sub(r2, last)
+    length += sqrt(_dot(d, d))
+    return True, segments + 1, second, last, length
 
 
+@njit(cache=True)
 def _wrapping_plane_point(
-    r1: _V, r2: _V, p1p2: _V, a: _V, dims: _V, method: str
-) -> tuple[_V, float, float]:
-    """(c1, t, fan weight): the surface point that, with p1 and p2, spans the wrapping plane
-    (step 2 of the module doc), Frans' chord parameter t and the fan's weight in c1 (-inf: not
-    set)."""
-    r1r2 = r2 - r1
-    mu = [abs(x) for x in _normalize(p1p2)]
+    r1: _T3, r2: _T3, p1p2: _T3, a: _T3, dims: _T3, method: int
+) -> tuple[bool, _T3, float, float]:
+    """(converged, c1, t, fan weight): the surface point that, with p1 and p2, spans the
+    wrapping plane (step 2 of the module doc), Frans' chord parameter t and the fan's weight
+    in c1 (-inf: not set); not converged: c1 is the point whose nearest point did not
+    converge."""
+    r1r2 = _sub(r2, r1)
+    n = _normalize(p1p2)
+    mu = (abs(n[0]), abs(n[1]), abs(n[2]))
     best = 0
     for i in (1, 2):
         if mu[i] > mu[best]:
             best = i
     # Frans' technique: the chord's point on the coordinate plane normal to axis `best`
     t = -r1[best] / r1r2[best]
-    sv_frans = _V(*(r1[j] + t * r1r2[j] for j in range(3)))
+    sv_frans = (r1[0] + t * r1r2[0], r1[1] + t * r1r2[1], r1[2] + t * r1r2[2])
     fan_weight = -inf
-    if method == "midpoint":
-        return _closest(a, dims, r1 + (r2 - r1) * 0.5), t, fan_weight
+    if method == MIDPOINT:
+        half = _sub(r2, r1)
+        ok, c1 = _nearest(a, dims, _add(r1, (half[0] * 0.5, half[1] * 0.5, half[2] * 0.5)), -1)
+        return ok, c1, t, fan_weight
     m = mu[best]
-    if method == "hybrid" and m > MU_BLEND_MIN:
+    if method == HYBRID and m > MU_BLEND_MIN:
         s = 1.0
         if t < 0.0 or t > 1.0:
             s = 0.0
@@ -393,20 +436,166 @@ def _wrapping_plane_point(
             s = (1.0 - t) / SV_BOUNDARY_BLEND
         if s < 1.0:
             m = MU_BLEND_MIN + s * (m - MU_BLEND_MIN)
-    c1 = _V(0.0, 0.0, 0.0)
-    if method == "axial" or m > MU_BLEND_MIN:
-        c1 = _closest(a, dims, sv_frans, best)
-    if method == "hybrid" and m < MU_BLEND_MAX:
+    c1 = (0.0, 0.0, 0.0)
+    if method == AXIAL or m > MU_BLEND_MIN:
+        ok, c1 = _nearest(a, dims, sv_frans, best)
+        if not ok:
+            return False, c1, t, fan_weight
+    if method == HYBRID and m < MU_BLEND_MAX:
         # the fan: the mean direction from chord points to their nearest surface points
-        mid = _V(*(r1[i] + 0.5 * r1r2[i] for i in range(3)))
-        towards = mid + _normalize(_fan(r1, r1r2, a, dims))
+        ok, fan = _fan_sum(r1, r1r2, a, dims)
+        if not ok:
+            return False, fan, t, fan_weight
+        mid = (r1[0] + 0.5 * r1r2[0], r1[1] + 0.5 * r1r2[1], r1[2] + 0.5 * r1r2[2])
+        towards = _add(mid, _normalize(fan))
         if m <= MU_BLEND_MIN:
-            return _closest(a, dims, towards), t, 1.0
+            ok, c = _nearest(a, dims, towards, -1)
+            return ok, c, t, 1.0
         tt = (m - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN)
-        fan = _closest(a, dims, towards)
-        blend = _V(*(tt * c1[i] + (1.0 - tt) * fan[i] for i in range(3)))
-        return _closest(a, dims, blend), t, 1.0 - tt
-    return c1, t, fan_weight
+        ok, fan = _nearest(a, dims, towards, -1)
+        if not ok:
+            return False, fan, t, fan_weight
+        blend = (
+            tt * c1[0] + (1.0 - tt) * fan[0],
+            tt * c1[1] + (1.0 - tt) * fan[1],
+            tt * c1[2] + (1.0 - tt) * fan[2],
+        )
+        ok, c = _nearest(a, dims, blend, -1)
+        return ok, c, t, 1.0 - tt
+    return True, c1, t, fan_weight
+
+
+@njit(cache=True)
+def _array(v: _T3, k: float) -> NDArray[np.float64]:
+    """v / k as a numpy array."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = v[i] / k
+    return out
+
+
+@njit(cache=True)
+def ellipsoid_kernel(
+    p1_: NDArray[np.float64],
+    p2_: NDArray[np.float64],
+    dims_: NDArray[np.float64],
+    axis: int,
+    sign: int,
+    method: int,
+) -> tuple[int, NDArray[np.float64], NDArray[np.float64], float]:
+    """:func:`ellipsoid` compiled: the segment p1-p2 (m, ellipsoid frame, float64 arrays of 3)
+    over the ellipsoid of semi-axes ``dims_`` (m), quadrant ``axis``/``sign`` (sign 0: all
+    sides), ``method`` the index of the path wrap's method in :data:`METHODS`. Returns (code,
+    r1, r2, length): r1, r2 zeros and length 0 when the code is not ``MANDATORY_WRAP``;
+    ``NOT_CONVERGED``: r1 the point whose nearest point did not converge (scaled units);
+    ``LEAVES_SURFACE``: r1, r2 the tangent points (m) (:func:`ellipsoid_error` words them)."""
+    zeros = np.zeros(3)
+    dims = (dims_[0], dims_[1], dims_[2])
+    factor = 3.0 / (dims[0] + dims[1] + dims[2])
+    p1 = (p1_[0] * factor, p1_[1] * factor, p1_[2] * factor)
+    p2 = (p2_[0] * factor, p2_[1] * factor, p2_[2] * factor)
+    a = (dims[0] * factor, dims[1] * factor, dims[2] * factor)
+    p1e = p2e = -1.0
+    for i in range(3):
+        p1e += (p1[i] / a[i]) * (p1[i] / a[i])
+        p2e += (p2[i] / a[i]) * (p2[i] / a[i])
+    if p1e < -INSIDE or p2e < -INSIDE:
+        return INSIDE_RADIUS, zeros, zeros.copy(), 0.0
+    p1p2 = _sub(p1, p2)
+    if abs(_dot(_normalize(p1), _normalize(p2)) - 1.0) < COLLINEAR:
+        return NO_WRAP, zeros, zeros.copy(), 0.0
+    f1 = (p1p2[0] / a[0], p1p2[1] / a[1], p1p2[2] / a[2])
+    f2 = (p2[0] / a[0], p2[1] / a[1], p2[2] / a[2])
+    aa, bb, cc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
+    disc = bb * bb - 4.0 * aa * cc
+    if disc <= 0.0:  # (OpenSim goes on at 0, a line touching the surface, into 0 / 0)
+        return NO_WRAP, zeros, zeros.copy(), 0.0
+    l1, l2 = (-bb + sqrt(disc)) / (2.0 * aa), (-bb - sqrt(disc)) / (2.0 * aa)
+    if not (0.0 < l1 < 1.0) or not (0.0 < l2 < 1.0):
+        return NO_WRAP, zeros, zeros.copy(), 0.0
+    # the chord's ends on the surface
+    r1 = (p2[0] + l1 * p1p2[0], p2[1] + l1 * p1p2[1], p2[2] + l1 * p1p2[2])
+    r2 = (p2[0] + l2 * p1p2[0], p2[1] + l2 * p1p2[1], p2[2] + l2 * p1p2[2])
+    ok, c1, t, fan_weight = _wrapping_plane_point(r1, r2, p1p2, a, dims, method)
+    if not ok:
+        return NOT_CONVERGED, _array(c1, 1.0), zeros, 0.0
+    if method != AXIAL or 0.0 < t < 1.0:
+        r1 = r2 = c1  # the tangent points start from c1 (else from the chord's ends)
+    if sign != 0 and (1 if c1[axis] >= 0.0 else -1) != sign:
+        # mirror c1 to the active side, pulled back to the plane by the fan's weight
+        c1 = _with(c1, axis, -c1[axis])
+        r1 = r2 = c1
+        # (OpenSim's test for an unset fan weight, -inf == -inf within 2e-13, is never true)
+        if fan_weight > 0.0:
+            moved = c1[axis] + min(fan_weight, 1.0) * (0.0 - c1[axis])
+            ok, c1 = _nearest(a, dims, _with(c1, axis, moved), -1)
+            if not ok:
+                return NOT_CONVERGED, _array(c1, 1.0), zeros, 0.0
+    vs = _normalize(_cross(p1p2, _sub(p1, c1)))
+    vs4 = -_dot(vs, c1)
+    r1 = _tangent_point(p1e, r1, p1, a, vs, vs4)
+    r2 = _tangent_point(p2e, r2, p2, a, vs, vs4)
+    far_side = False
+    while True:
+        ok, n, second, last, length = _surface_path(r1, r2, a, vs, vs4, far_side, factor)
+        if not ok:
+            return LEAVES_SURFACE, _array(r1, factor), _array(r2, factor), 0.0
+        if sign == 0 or n <= 2 or far_side:
+            break
+        # a path that leaves a tangent point backwards goes round the far side
+        if _dot(_normalize(_sub(p1, r1)), _normalize(_sub(second, r1))) > 0.0 or (
+            _dot(_normalize(_sub(p2, r2)), _normalize(_sub(last, r2))) > 0.0
+        ):
+            far_side = True
+            continue
+        break
+    return MANDATORY_WRAP, _array(r1, factor), _array(r2, factor), length / factor
+
+
+def _floats(v: ArrayLike) -> _T3:
+    x, y, z = np.asarray(v, dtype=float).tolist()
+    return x, y, z
+
+
+def _not_converged(dims: ArrayLike, p: ArrayLike) -> EllipsoidError:
+    return EllipsoidError(
+        f"the nearest point of the ellipsoid {_floats(dims)} to {_floats(p)} did not converge "
+        f"in {CLOSEST_ITERATIONS} Newton steps (OpenSim would reuse a stale point there)"
+    )
+
+
+def ellipsoid_error(
+    code: int, dimensions: ArrayLike, r1: NDArray[np.float64], r2: NDArray[np.float64]
+) -> EllipsoidError:
+    """The error of a failed :func:`ellipsoid_kernel` (``code`` ``NOT_CONVERGED`` or
+    ``LEAVES_SURFACE``, its r1 and r2) on the ellipsoid of semi-axes ``dimensions`` (m)."""
+    if code == NOT_CONVERGED:
+        return _not_converged(dimensions, r1)
+    dims = _floats(dimensions)
+    factor = 3.0 / (dims[0] + dims[1] + dims[2])
+    return EllipsoidError(
+        f"the path over the ellipsoid {tuple(x * factor / factor for x in dims)} between its "
+        f"tangent points {_floats(r1)} and {_floats(r2)} leaves the surface (OpenSim's length "
+        "is NaN)"
+    )
+
+
+def _closest(a: ArrayLike, dims: ArrayLike, p: ArrayLike, axis: int = -1) -> NDArray[np.float64]:
+    """The point of the ellipsoid of semi-axes ``a`` nearest p (:func:`_nearest`; its error
+    when it does not converge)."""
+    ok, x = _nearest(_floats(a), _floats(dims), _floats(p), axis)
+    if not ok:
+        raise _not_converged(dims, p)
+    return np.array(x)
+
+
+def _fan(r1: ArrayLike, r1r2: ArrayLike, a: ArrayLike, dims: ArrayLike) -> NDArray[np.float64]:
+    """The fan's sum of unit vectors (:func:`_fan_sum`; its error when a nearest point does
+    not converge)."""
+    ok, x = _fan_sum(_floats(r1), _floats(r1r2), _floats(a), _floats(dims))
+    if not ok:
+        raise _not_converged(dims, x)
+    return np.array(x)
 
 
 def ellipsoid(
@@ -414,64 +603,22 @@ def ellipsoid(
 ) -> Wrap:
     """Wrap the segment p1-p2 (m, ellipsoid frame) over the ellipsoid of semi-axes
     ``dimensions`` (m) centred on the origin, as OpenSim 4.6's ``WrapEllipsoid::wrapLine``
-    (module doc); ``axis``/``sign`` the quadrant (sign 0: all sides), ``method`` the path
-    wrap's (:data:`METHODS`). Returns (code, r1, r2, length)."""
-    dims = _V(*np.asarray(dimensions, dtype=float))
-    factor = 3.0 / (dims[0] + dims[1] + dims[2])
-    p1_, p2_ = np.asarray(p1, dtype=float), np.asarray(p2, dtype=float)
-    p1, p2 = _V(*(p1_ * factor)), _V(*(p2_ * factor))
-    a = dims * factor
-    p1e = p2e = -1.0
-    for i in range(3):
-        p1e += (p1[i] / a[i]) * (p1[i] / a[i])
-        p2e += (p2[i] / a[i]) * (p2[i] / a[i])
-    if p1e < -INSIDE or p2e < -INSIDE:
-        return INSIDE_RADIUS, None, None, 0.0
-    p1p2 = p1 - p2
-    if abs(_normalize(p1) @ _normalize(p2) - 1.0) < COLLINEAR:
-        return NO_WRAP, None, None, 0.0
-    f1 = _V(p1p2[0] / a[0], p1p2[1] / a[1], p1p2[2] / a[2])
-    f2 = _V(p2[0] / a[0], p2[1] / a[1], p2[2] / a[2])
-    aa, bb, cc = f1 @ f1, 2.0 * (f1 @ f2), f2 @ f2 - 1.0
-    disc = bb * bb - 4.0 * aa * cc
-    if disc <= 0.0:  # (OpenSim goes on at 0, a line touching the surface, into 0 / 0)
-        return NO_WRAP, None, None, 0.0
-    l1, l2 = (-bb + sqrt(disc)) / (2.0 * aa), (-bb - sqrt(disc)) / (2.0 * aa)
-    if not (0.0 < l1 < 1.0) or not (0.0 < l2 < 1.0):
-        return NO_WRAP, None, None, 0.0
-    # the chord's ends on the surface
-    r1 = _V(*(p2[i] + l1 * p1p2[i] for i in range(3)))
-    r2 = _V(*(p2[i] + l2 * p1p2[i] for i in range(3)))
-    c1, t, fan_weight = _wrapping_plane_point(r1, r2, p1p2, a, dims, method)
-    if method != "axial" or 0.0 < t < 1.0:
-        r1 = r2 = c1  # the tangent points start from c1 (else from the chord's ends)
-    if sign != 0 and (1 if c1[axis] >= 0.0 else -1) != sign:
-        # mirror c1 to the active side, pulled back to the plane by the fan's weight
-        c1 = _V(*(-c1[i] if i == axis else c1[i] for i in range(3)))
-        r1 = r2 = c1
-        # (OpenSim's test for an unset fan weight, -inf == -inf within 2e-13, is never true)
-        if fan_weight > 0.0:
-            moved = c1[axis] + min(fan_weight, 1.0) * (0.0 - c1[axis])
-            c1 = _closest(a, dims, _V(*(moved if i == axis else c1[i] for i in range(3))))
-    vs = _normalize(_cross(p1p2, p1 - c1))
-    vs4 = -(vs @ c1)
-    r1 = _tangent_point(p1e, r1, p1, a, vs, vs4)
-    r2 = _tangent_point(p2e, r2, p2, a, vs, vs4)
-    far_side = False
-    while True:
-        points, length = _surface_path(r1, r2, a, vs, vs4, far_side, factor)
-        if sign == 0 or len(points) <= 2 or far_side:
-            break
-        # a path that leaves a tangent point backwards goes round the far side
-        if _normalize(p1 - r1) @ _normalize(points[1] - r1) > 0.0 or (
-            _normalize(p2 - r2) @ _normalize(points[-2] - r2) > 0.0
-        ):
-            far_side = True
-            continue
-        break
-    return (
-        MANDATORY_WRAP,
-        np.array([r1[i] / factor for i in range(3)]),
-        np.array([r2[i] / factor for i in range(3)]),
-        length / factor,
+    (module doc; :func:`ellipsoid_kernel` computes it); ``axis``/``sign`` the quadrant (sign 0:
+    all sides), ``method`` the path wrap's (:data:`METHODS`). Returns (code, r1, r2, length),
+    r1 and r2 None when the segment does not wrap."""
+    if method not in METHODS:
+        raise EllipsoidError(f"the path wrap method must be one of {METHODS}, got {method!r}")
+    dims = np.asarray(dimensions, dtype=float)
+    code, r1, r2, length = ellipsoid_kernel(
+        np.asarray(p1, dtype=float),
+        np.asarray(p2, dtype=float),
+        dims,
+        axis,
+        sign,
+        METHODS.index(method),
     )
+    if code < 0:
+        raise ellipsoid_error(code, dims, r1, r2)
+    if code != MANDATORY_WRAP:
+        return code, None, None, 0.0
+    return code, r1, r2, length
