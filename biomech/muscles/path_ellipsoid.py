@@ -229,18 +229,64 @@ def _nearest(a: _T3, dims: _T3, p: _T3, axis: int) -> tuple[bool, _T3]:
     return False, p
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fan_sum(r1: _T3, r1r2: _T3, a: _T3, dims: _T3) -> tuple[bool, _T3]:
     """(converged, the sum of the unit vectors from the chord points r1 + (i / ``FAN_SAMPLES``)
     r1r2, i = 1 .. ``FAN_SAMPLES`` - 2, to their nearest surface points, summed in order; or
-    the first chord point whose nearest point did not converge)."""
+    the first chord point whose nearest point did not converge). The same arithmetic as one
+    :func:`_nearest` per point, its Newton steps run for all points at once (a point keeps its
+    t from the step where its own |f| fell below the tolerance): loops the compiler vectorises
+    (numpy's error model: the steps of points that have converged, discarded, may divide by
+    zero)."""
+    n = FAN_SAMPLES - 2
+    us, vs, ws = np.empty(n), np.empty(n), np.empty(n)
+    a2u2, b2v2, c2w2 = np.empty(n), np.empty(n), np.empty(n)
+    t = np.empty(n)
+    going = np.empty(n, dtype=np.bool_)
+    a_, b_, c_ = a[0], a[1], a[2]
+    a2, b2, c2 = a_ * a_, b_ * b_, c_ * c_
+    top = max(a_, max(b_, c_))
+    for k in range(n):
+        tt = (k + 1) / FAN_SAMPLES
+        u, v, w = r1[0] + tt * r1r2[0], r1[1] + tt * r1r2[1], r1[2] + tt * r1r2[2]
+        us[k], vs[k], ws[k] = u, v, w
+        a2u2[k], b2v2[k], c2w2[k] = a2 * (u * u), b2 * (v * v), c2 * (w * w)
+        # the points on a coordinate plane are solved on its ellipse below
+        going[k] = not (_near_zero(u) or _near_zero(v) or _near_zero(w))
+        if (u / a_) * (u / a_) + (v / b_) * (v / b_) + (w / c_) * (w / c_) < 1.0:
+            t[k] = 0.0
+        else:
+            t[k] = top * sqrt(u * u + v * v + w * w)
+    for _ in range(CLOSEST_ITERATIONS):
+        left = 0
+        for k in range(n):
+            tk = t[k]
+            P, Q, R = tk + a2, tk + b2, tk + c2
+            P2, Q2, R2 = P * P, Q * Q, R * R
+            f = P2 * Q2 * R2 - a2u2[k] * Q2 * R2 - b2v2[k] * P2 * R2 - c2w2[k] * P2 * Q2
+            PQ, PR, QR, PQR = P * Q, P * R, Q * R, P * Q * R
+            fp = 2.0 * (
+                PQR * (QR + PR + PQ)
+                - a2u2[k] * QR * (Q + R)
+                - b2v2[k] * PR * (P + R)
+                - c2w2[k] * PQ * (P + Q)
+            )
+            step = going[k] and not (abs(f) < CLOSEST_TOLERANCE)
+            t[k] = tk - f / fp if step else tk
+            going[k] = step
+            left += step
+        if left == 0:
+            break
     sx = sy = sz = 0.0
-    for i in range(1, FAN_SAMPLES - 1):
-        tt = i / FAN_SAMPLES
-        sv = (r1[0] + tt * r1r2[0], r1[1] + tt * r1r2[1], r1[2] + tt * r1r2[2])
-        ok, c = _nearest(a, dims, sv, -1)
-        if not ok:
+    for k in range(n):
+        sv = (us[k], vs[k], ws[k])
+        if going[k]:
             return False, sv
+        if _near_zero(sv[0]) or _near_zero(sv[1]) or _near_zero(sv[2]):
+            c = _nearest(a, dims, sv, -1)[1]  # (on an ellipse: no iteration to fail)
+        else:
+            P, Q, R = t[k] + a2, t[k] + b2, t[k] + c2
+            c = (a2 * sv[0] / P, b2 * sv[1] / Q, c2 * sv[2] / R)
         blade = _normalize(_sub(c, sv))
         sx, sy, sz = sx + blade[0], sy + blade[1], sz + blade[2]
     return True, (sx, sy, sz)
