@@ -4,6 +4,7 @@ body with a wrap object), and the shortest paths of plane geometry where they ar
 import numpy as np
 import opensim as osim
 import pytest
+from numba import njit
 
 from biomech.muscles import path_ellipsoid
 from biomech.muscles import path_wrap as pw
@@ -217,3 +218,56 @@ def test_a_surface_path_that_leaves_the_ellipsoid_is_an_error():
     with pytest.raises(path_ellipsoid.EllipsoidError, match="leaves the surface"):
         path_ellipsoid.ellipsoid(p1, p2, dims, 1, -1, "hybrid")
     assert np.isnan(opensim_length("ellipsoid", p1, p2, "-y", False, dims=dims))
+
+
+@njit
+def wrap_in_numba(segments, dims, axis, sign, method):
+    """A compiled caller of the ellipsoid kernel, as the path's compiled evaluation: per
+    segment (code, r1, r2, length) in one row."""
+    out = np.empty((segments.shape[0], 8))
+    for k in range(segments.shape[0]):
+        code, r1, r2, length = path_ellipsoid.ellipsoid_kernel(
+            segments[k, 0], segments[k, 1], dims, axis, sign, method
+        )
+        out[k, 0], out[k, 1:4], out[k, 4:7], out[k, 7] = code, r1, r2, length
+    return out
+
+
+def test_the_kernel_runs_inside_numba_as_the_wrapper():
+    """Called from compiled code, the kernel gives what ``ellipsoid`` gives (the wrapper
+    compared with OpenSim above) to the bit, zeros where the segment does not wrap, and the
+    code of an error whose words ``ellipsoid_error`` gives as the wrapper raises them."""
+    rng = np.random.default_rng(3)
+    segments = [*through_ellipsoid(rng, 4), ([0.1, 0.05, 0.0], [-0.1, 0.05, 0.0])]
+    segments.append(([0.01, 0.0, 0.0], [-0.1, 0.0, 0.0]))
+    dims = np.array(DIMS)
+    for method, name in enumerate(path_ellipsoid.METHODS):
+        for axis, sign in QUADRANTS.values():
+            rows = wrap_in_numba(np.array(segments), dims, axis, sign, method)
+            for (p1, p2), row in zip(segments, rows):
+                code, r1, r2, length = path_ellipsoid.ellipsoid(p1, p2, DIMS, axis, sign, name)
+                assert row[0] == code
+                if code == pw.MANDATORY_WRAP:
+                    assert (row[1:4] == r1).all() and (row[4:7] == r2).all()
+                    assert row[7] == length
+                else:
+                    assert r1 is None and r2 is None and not row[1:].any()
+    dims = np.array([0.027367117255129296, 0.07054017537622068, 0.06931070328759283])
+    p1 = np.array([-0.04779612859298414, 0.08207217604828246, -0.09304348402146462])
+    p2 = np.array([0.022184959396526233, -0.038700862269685644, 0.132799377181292])
+    row = wrap_in_numba(np.array([[p1, p2]]), dims, 1, -1, 0)[0]
+    assert row[0] == path_ellipsoid.LEAVES_SURFACE
+    error = path_ellipsoid.ellipsoid_error(int(row[0]), dims, row[1:4], row[4:7])
+    with pytest.raises(path_ellipsoid.EllipsoidError) as raised:
+        path_ellipsoid.ellipsoid(p1, p2, dims, 1, -1, "hybrid")
+    assert str(raised.value) == str(error)
+    a, far = (1.4, 0.8, 0.8), np.array([300.0, 500.0, 700.0])  # (as the test above)
+    error = path_ellipsoid.ellipsoid_error(path_ellipsoid.NOT_CONVERGED, a, far, np.zeros(3))
+    with pytest.raises(path_ellipsoid.EllipsoidError) as raised:
+        path_ellipsoid._closest(a, a, far)
+    assert str(raised.value) == str(error)
+
+
+def test_an_unknown_method_is_an_error():
+    with pytest.raises(path_ellipsoid.EllipsoidError, match="method must be one of"):
+        path_ellipsoid.ellipsoid([0.1, 0, 0], [-0.1, 0, 0], DIMS, 0, 0, "spiral")

@@ -36,6 +36,14 @@ before use, except where the nearest-point iteration fails to converge in
 result is a function of the end points only. A surface path whose centre point a0 lies outside
 the ellipsoid (some segments with a quadrant), where OpenSim's length is NaN, is an
 :class:`EllipsoidError` too.
+
+The algorithm is compiled (numba): :func:`ellipsoid_kernel` takes and returns float64 arrays,
+so that a compiled caller can run it, and returns the codes ``NOT_CONVERGED`` and
+``LEAVES_SURFACE`` where :func:`ellipsoid`, its wrapper, raises the error
+(:func:`ellipsoid_error`). The fan's chord points take their Newton steps side by side, in
+loops the compiler vectorises, each point its own steps (to the last bit one nearest-point
+solve at a time); the 4 x 4 inverses of the tangent-point iteration are LAPACK's ``gesv`` on
+the identity, as ``numpy.linalg.inv``'s.
 """
 
 from __future__ import annotations
@@ -299,12 +307,15 @@ def _inverse(m: NDArray[np.float64]) -> NDArray[np.float64]:
     is finite: where the damping of the tangent-point iteration overflows, m is infinite and
     the iteration goes on with LAPACK's answer, as numpy's and OpenSim's."""
     n = m.shape[0]
-    lu = np.asfortranarray(m)
-    x = np.asfortranarray(np.eye(n))
+    lu, x = np.empty((n, n)), np.zeros((n, n))  # (LAPACK's column-major m, the identity)
+    for i in range(n):
+        x[i, i] = 1.0
+        for j in range(n):
+            lu[j, i] = m[i, j]
     pivots = np.empty(n, dtype=F_INT_nptype)
     if _GESV(ord("d"), n, n, lu.ctypes, n, pivots.ctypes, x.ctypes, n) != 0:
         raise np.linalg.LinAlgError("Singular matrix")
-    return x
+    return x.T  # (column-major)
 
 
 @njit(cache=True)
