@@ -533,36 +533,36 @@ def _array(v: _T3, k: float) -> NDArray[np.float64]:
 
 @njit(cache=True)
 def ellipsoid_kernel(
-    p1_: NDArray[np.float64],
-    p2_: NDArray[np.float64],
-    dims_: NDArray[np.float64],
+    p1: NDArray[np.float64],
+    p2: NDArray[np.float64],
+    dims: NDArray[np.float64],
     axis: int,
     sign: int,
     method: int,
 ) -> tuple[int, NDArray[np.float64], NDArray[np.float64], float]:
     """:func:`ellipsoid` compiled: the segment p1-p2 (m, ellipsoid frame, float64 arrays of 3)
-    over the ellipsoid of semi-axes ``dims_`` (m), quadrant ``axis``/``sign`` (sign 0: all
+    over the ellipsoid of semi-axes ``dims`` (m), quadrant ``axis``/``sign`` (sign 0: all
     sides), ``method`` the index of the path wrap's method in :data:`METHODS`. Returns (code,
     r1, r2, length): r1, r2 zeros and length 0 when the code is not ``MANDATORY_WRAP``;
     ``NOT_CONVERGED``: r1 the point whose nearest point did not converge (scaled units);
     ``LEAVES_SURFACE``: r1, r2 the tangent points (m) (:func:`ellipsoid_error` words them)."""
     zeros = np.zeros(3)
-    dims = (dims_[0], dims_[1], dims_[2])
-    factor = 3.0 / (dims[0] + dims[1] + dims[2])
-    p1 = (p1_[0] * factor, p1_[1] * factor, p1_[2] * factor)
-    p2 = (p2_[0] * factor, p2_[1] * factor, p2_[2] * factor)
-    a = (dims[0] * factor, dims[1] * factor, dims[2] * factor)
-    p1e = p2e = -1.0
+    d = (dims[0], dims[1], dims[2])
+    factor = 3.0 / (d[0] + d[1] + d[2])
+    q1 = (p1[0] * factor, p1[1] * factor, p1[2] * factor)  # p1, p2 scaled
+    q2 = (p2[0] * factor, p2[1] * factor, p2[2] * factor)
+    a = (d[0] * factor, d[1] * factor, d[2] * factor)
+    q1e = q2e = -1.0
     for i in range(3):
-        p1e += (p1[i] / a[i]) * (p1[i] / a[i])
-        p2e += (p2[i] / a[i]) * (p2[i] / a[i])
-    if p1e < -INSIDE or p2e < -INSIDE:
+        q1e += (q1[i] / a[i]) * (q1[i] / a[i])
+        q2e += (q2[i] / a[i]) * (q2[i] / a[i])
+    if q1e < -INSIDE or q2e < -INSIDE:
         return INSIDE_RADIUS, zeros, zeros.copy(), 0.0
-    p1p2 = _sub(p1, p2)
-    if abs(_dot(_normalize(p1), _normalize(p2)) - 1.0) < COLLINEAR:
+    q1q2 = _sub(q1, q2)
+    if abs(_dot(_normalize(q1), _normalize(q2)) - 1.0) < COLLINEAR:
         return NO_WRAP, zeros, zeros.copy(), 0.0
-    f1 = (p1p2[0] / a[0], p1p2[1] / a[1], p1p2[2] / a[2])
-    f2 = (p2[0] / a[0], p2[1] / a[1], p2[2] / a[2])
+    f1 = (q1q2[0] / a[0], q1q2[1] / a[1], q1q2[2] / a[2])
+    f2 = (q2[0] / a[0], q2[1] / a[1], q2[2] / a[2])
     aa, bb, cc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
     disc = bb * bb - 4.0 * aa * cc
     if disc <= 0.0:  # (OpenSim goes on at 0, a line touching the surface, into 0 / 0)
@@ -571,9 +571,9 @@ def ellipsoid_kernel(
     if not (0.0 < l1 < 1.0) or not (0.0 < l2 < 1.0):
         return NO_WRAP, zeros, zeros.copy(), 0.0
     # the chord's ends on the surface
-    r1 = (p2[0] + l1 * p1p2[0], p2[1] + l1 * p1p2[1], p2[2] + l1 * p1p2[2])
-    r2 = (p2[0] + l2 * p1p2[0], p2[1] + l2 * p1p2[1], p2[2] + l2 * p1p2[2])
-    ok, c1, t, fan_weight = _wrapping_plane_point(r1, r2, p1p2, a, dims, method)
+    r1 = (q2[0] + l1 * q1q2[0], q2[1] + l1 * q1q2[1], q2[2] + l1 * q1q2[2])
+    r2 = (q2[0] + l2 * q1q2[0], q2[1] + l2 * q1q2[1], q2[2] + l2 * q1q2[2])
+    ok, c1, t, fan_weight = _wrapping_plane_point(r1, r2, q1q2, a, d, method)
     if not ok:
         return NOT_CONVERGED, _array(c1, 1.0), zeros, 0.0
     if method != AXIAL or 0.0 < t < 1.0:
@@ -585,13 +585,13 @@ def ellipsoid_kernel(
         # (OpenSim's test for an unset fan weight, -inf == -inf within 2e-13, is never true)
         if fan_weight > 0.0:
             moved = c1[axis] + min(fan_weight, 1.0) * (0.0 - c1[axis])
-            ok, c1 = _nearest(a, dims, _with(c1, axis, moved), -1)
+            ok, c1 = _nearest(a, d, _with(c1, axis, moved), -1)
             if not ok:
                 return NOT_CONVERGED, _array(c1, 1.0), zeros, 0.0
-    vs = _normalize(_cross(p1p2, _sub(p1, c1)))
+    vs = _normalize(_cross(q1q2, _sub(q1, c1)))
     vs4 = -_dot(vs, c1)
-    r1 = _tangent_point(p1e, r1, p1, a, vs, vs4)
-    r2 = _tangent_point(p2e, r2, p2, a, vs, vs4)
+    r1 = _tangent_point(q1e, r1, q1, a, vs, vs4)
+    r2 = _tangent_point(q2e, r2, q2, a, vs, vs4)
     far_side = False
     while True:
         ok, n, second, last, length = _surface_path(r1, r2, a, vs, vs4, far_side, factor)
@@ -600,8 +600,8 @@ def ellipsoid_kernel(
         if sign == 0 or n <= 2 or far_side:
             break
         # a path that leaves a tangent point backwards goes round the far side
-        if _dot(_normalize(_sub(p1, r1)), _normalize(_sub(second, r1))) > 0.0 or (
-            _dot(_normalize(_sub(p2, r2)), _normalize(_sub(last, r2))) > 0.0
+        if _dot(_normalize(_sub(q1, r1)), _normalize(_sub(second, r1))) > 0.0 or (
+            _dot(_normalize(_sub(q2, r2)), _normalize(_sub(last, r2))) > 0.0
         ):
             far_side = True
             continue
