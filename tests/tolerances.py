@@ -11,6 +11,9 @@ import numpy as np
 DYNAMICS_REL = 1e-9
 #: absolute floor for quantities that are zero in exact arithmetic
 DYNAMICS_ABS = 1e-10
+#: biomech.tree's compiled RNEA / CRBA / nonlinear effects / frame placements and Jacobians vs
+#: Pinocchio's (the same recursions, operations in another order: measured <= 1e-15)
+TREE_REL = 1e-12
 #: forward dynamics qdd vs aba: bounded by cond(M) x eps, and cond(M) reaches ~1e9 on human models
 #: near gimbal lock of 3-DOF joints made of single joints and massless "virtual" links
 ILL_CONDITIONED_REL = 1e-7
