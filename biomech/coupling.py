@@ -25,13 +25,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
+from numba import njit
 
 import biomech.dynamics as _dyn
 from biomech import validate
 from biomech.errors import InvalidInputError, UnknownFrameError, URDFError
 from biomech.models.model import Model
 from biomech.opensim import functions as fn
-from biomech.planar import Planar
+from biomech.tree import Tree, rnea_into
 
 if TYPE_CHECKING:
     from biomech.opensim.reader import Document
@@ -167,12 +168,14 @@ class Coupling:
 
 class _Table:
     """Functions of one coordinate that are tables of cubics (:class:`~biomech.opensim.
-    functions.Pieces`), evaluated together: ``table`` (the positions in ``functions`` of those
-    that are, in the order :meth:`eval` takes them) and ``rest`` (the others). One binary
-    search of every abscissa in the union of all the functions' search points gives, through
-    one gather, its function's segment coefficients and whether OpenSim takes its scalar path
-    there (within ``ROUNDOFF`` of an end knot, or on a knot); the numbers are those of each
-    function's ``eval``."""
+    functions.Pieces`), evaluated together by a compiled kernel: ``table`` (the positions in
+    ``functions`` of those that are, in the order :meth:`eval` takes them) and ``rest`` (the
+    others). Table function j's search points are ``points[start[j]:start[j + 1]]``; with r
+    of them at or below x, row ``start[j] + j + r`` of ``rows`` holds its segment there:
+    origin, a0, a1, a2, a3, 2 a2, OpenSim's scalar path (1.0 or 0.0), scale. Where OpenSim
+    takes its scalar path (within ``ROUNDOFF`` of an end knot, or on a knot) the kernel says
+    so and the function's own ``eval`` gives the number; elsewhere the numbers are those of
+    each function's ``eval``."""
 
     def __init__(self, functions: list) -> None:
         tables = []  # (position, pieces, search) of the functions that are tables
@@ -184,53 +187,58 @@ class _Table:
         self.table = [j for j, _, _ in tables]
         self.rest = [j for j in range(len(functions)) if j not in self.table]
         self.functions = [functions[j] for j in self.table]
-        #: the union of the search points; with r of them at or below x, column
-        #: ``stride[j] + r`` of ``rows`` holds function j's segment there:
-        #: origin, a0, a1, a2, a3, 2 a2, OpenSim's scalar path (1.0 or 0.0), scale
-        self.points = np.unique(np.concatenate([s[0] for _, _, s in tables] + [np.zeros(0)]))
-        m = self.points.size + 1
-        self.stride = np.arange(len(self.table)) * m
-        self.rows = np.zeros((8, len(self.table) * m))
-        for t, (_, p, (points, segment, scalar)) in enumerate(tables):
-            # the number of the function's points at or below the union's r-th interval
-            count = np.r_[0, np.searchsorted(points, self.points, side="right")]
-            s = segment[count]
-            self.rows[:, t * m : (t + 1) * m] = np.array(
-                (p.origin[s], *p.a[:, s], 2.0 * p.a[2, s], scalar[count], np.full(m, p.scale))
-            )
-        self.scaled = bool(np.any(self.rows[7] != 1.0))
+        sizes = [s[0].size for _, _, s in tables]
+        self.start = np.r_[0, np.cumsum(sizes, dtype=np.int64)].astype(np.int64)
+        self.points = np.concatenate([s[0] for _, _, s in tables] + [np.zeros(0)])
+        self.rows = np.zeros((self.points.size + len(tables), 8))
+        for t, (_, p, (_, segment, scalar)) in enumerate(tables):
+            rows = slice(self.start[t] + t, self.start[t + 1] + t + 1)
+            a = p.a[:, segment]
+            scale = np.full(segment.size, p.scale)
+            self.rows[rows] = np.column_stack((p.origin[segment], *a, 2.0 * a[2], scalar, scale))
 
     def eval(self, x: np.ndarray):
         """(f, f', f'') of the table's functions at ``x`` (len(table), T)."""
-        r = np.searchsorted(self.points, x, side="right")
-        r += self.stride[:, None]
-        # (8, len(table), T): each coefficient contiguous (numpy is ~3x slower on strided)
-        c = self.rows.take(r, axis=1)
-        _, a0, a1, a2, a3, b2, path, scale = c
-        dx = x - c[0]
-        f = a3 * dx  # a0 + dx (a1 + dx (a2 + dx a3)), in that order
-        f += a2
-        f *= dx
-        f += a1
-        f *= dx
-        f += a0
-        d1 = 3.0 * dx  # a1 + dx (b2 + 3 dx a3)
-        d1 *= a3
-        d1 += b2
-        d1 *= dx
-        d1 += a1
-        d2 = 6.0 * dx  # b2 + 6 dx a3
-        d2 *= a3
-        d2 += b2
-        if self.scaled:
-            f *= scale
-            d1 *= scale
-            d2 *= scale
-        # OpenSim's scalar path: on a knot (the first one is an end knot), or near an end knot
-        if np.count_nonzero(path) or np.count_nonzero(dx == 0):
-            for i in zip(*np.nonzero((dx == 0) | (path != 0)), strict=True):
-                f[i], d1[i], d2[i] = self.functions[i[0]].eval(float(x[i]))
+        x = np.ascontiguousarray(x, dtype=float)
+        f, d1, d2, fix = _table_eval(self.points, self.start, self.rows, x)
+        for i in zip(*np.nonzero(fix), strict=True):
+            f[i], d1[i], d2[i] = self.functions[i[0]].eval(float(x[i]))
         return f, d1, d2
+
+
+@njit(cache=True, inline="always")
+def _piece(points, start, rows, j, x):
+    """(f, f', f'', OpenSim's scalar path) of table function j at x: the segment found by
+    a binary search of its points (numpy's searchsorted, side right), then
+    f = a0 + dx (a1 + dx (a2 + dx a3)), f' = a1 + dx (2 a2 + 3 dx a3), f'' = 2 a2 + 6 dx a3,
+    each times the scale, in the order of :meth:`~biomech.opensim.functions.Function.eval`."""
+    lo, hi = start[j], start[j + 1]
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if points[mid] <= x:
+            lo = mid + 1
+        else:
+            hi = mid
+    r = lo + j
+    a0, a1, a2, a3 = rows[r, 1], rows[r, 2], rows[r, 3], rows[r, 4]
+    b2, scale = rows[r, 5], rows[r, 7]
+    dx = x - rows[r, 0]
+    f = ((a3 * dx + a2) * dx + a1) * dx + a0
+    d1 = ((3.0 * dx) * a3 + b2) * dx + a1
+    d2 = (6.0 * dx) * a3 + b2
+    return f * scale, d1 * scale, d2 * scale, rows[r, 6] != 0.0 or dx == 0.0
+
+
+@njit(cache=True)
+def _table_eval(points, start, rows, x):
+    """(f, f', f'', OpenSim's scalar path) (each (n, T)) of the n table functions at x (n, T)."""
+    n, T = x.shape
+    f, d1, d2 = np.empty((n, T)), np.empty((n, T)), np.empty((n, T))
+    fix = np.zeros((n, T), dtype=np.bool_)
+    for j in range(n):
+        for t in range(T):
+            f[j, t], d1[j, t], d2[j, t], fix[j, t] = _piece(points, start, rows, j, x[j, t])
+    return f, d1, d2, fix
 
 
 def _search_knots(knots: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
@@ -486,83 +494,118 @@ def kinetic_energy(model: CoupledModel, q, v) -> float:
     return 0.5 * float(v @ mass_matrix(model, q) @ v)
 
 
+#: how :func:`_coupled_state` takes each full joint: q_full = q; a table of cubics; another
+#: function (evaluated by Python afterwards)
+IDENTITY, TABLE, OTHER = 0, 1, 2
+
+
 class _Batch:
-    """The inverse dynamics of a :class:`CoupledModel` over many states at once: the full
-    joints in the order of :class:`~biomech.planar.Planar` (``planar.columns``), each reading
-    its independent coordinate (``source``); the coupled ones among them (``coupled``) evaluated
-    as one :class:`_Table` (``table.rest``: those that are not tables, evaluated one by one);
-    ``selection`` (n_full, n) sums J^T's rows: tau = S^T (f' tau_full)."""
+    """The inverse dynamics of a :class:`CoupledModel` over many states, in two compiled
+    passes: :func:`_coupled_state` (q_full = phi(q), qd_full = f' qd, qdd_full = f' qdd +
+    f'' qd^2 of every frame, the couplings that are tables of cubics evaluated as one
+    :class:`_Table`; ``kind`` and ``which`` say how each full joint is taken), then, after
+    Python has evaluated what the kernel left to it (``others``: the couplings that are not
+    tables; entries where OpenSim takes its scalar path), :func:`_coupled_rnea` (the full
+    model's RNEA, :mod:`biomech.tree`, and tau = J^T tau_full, frame by frame)."""
 
     def __init__(self, model: CoupledModel) -> None:
         c = model.coupling
-        self.planar = Planar(model.pin)
-        layout = self.planar.layout
-        self.source = c.index[self.planar.columns]
-        self.source3 = np.r_[self.source, self.source + c.n, self.source + 2 * c.n]
-        coupled = np.flatnonzero(~c.identity[layout])
-        self.coupled = _columns(coupled)
-        self.table = _Table([c.functions[layout[p]] for p in coupled])
-        self.rest = [(j, c.functions[layout[coupled[j]]]) for j in self.table.rest]
-        self.n_coupled = coupled.size
-        self.selection = np.zeros((c.n_full, c.n))
-        self.selection[np.arange(c.n_full), c.index[layout]] = 1.0
+        self.tree = Tree(model.pin)
+        self.index = c.index.astype(np.int64)
+        self.n = c.n
+        coupled = np.flatnonzero(~c.identity)
+        self.table = _Table([c.functions[i] for i in coupled])
+        self.kind = np.full(c.n_full, IDENTITY, dtype=np.int64)
+        self.which = np.full(c.n_full, -1, dtype=np.int64)  # the joint's table function
+        for j, k in enumerate(self.table.table):
+            self.kind[coupled[k]], self.which[coupled[k]] = TABLE, j
+        #: (full joint, function) of the couplings that are not tables
+        self.others = [(int(coupled[k]), c.functions[coupled[k]]) for k in self.table.rest]
+        self.kind[[i for i, _ in self.others]] = OTHER
+        #: the table's functions by full joint
+        self.functions = {int(coupled[k]): c.functions[coupled[k]] for k in self.table.table}
 
-    def inverse_dynamics(self, qva: np.ndarray) -> np.ndarray:
-        """tau (T, n) from q, v, a transposed and stacked as one (3 n, T) array."""
-        T = qva.shape[1]
-        # x, xd, xdd of each full joint, joint-major (3, rows, T): gathers of rows and
-        # operations on blocks of consecutive rows run over contiguous memory
-        x = qva[self.source3].reshape(3, -1, T)
-        if self.n_coupled:
-            p = self.coupled
-            xs = x[:, p]  # a view when the coupled joints are consecutive
-            if not self.rest:
-                f, d1, d2 = self.table.eval(xs[0])
-            else:
-                f, d1, d2 = (np.empty((self.n_coupled, T)) for _ in range(3))
-                t = self.table.table
-                if t:
-                    f[t], d1[t], d2[t] = self.table.eval(xs[0, t])
-                for j, function in self.rest:
-                    f[j], d1[j], d2[j] = function.eval(xs[0, j])
-            # q_full = phi(q), qd_full = f' xd, qdd_full = f' xdd + f'' xd^2
-            d2 *= xs[1]
-            d2 *= xs[1]
-            xs[1:] *= d1
-            xs[2] += d2
-            xs[0] = f
-            if not isinstance(p, slice):
-                x[:, p] = xs
-        tau_full = self.planar.rnea(x)  # (n_full, T)
-        if self.n_coupled:
-            tau_full[self.coupled] *= d1
-        return tau_full.T @ self.selection  # J^T tau_full
+    def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """tau (T, n) from q, v, a (T, n), C-contiguous float64."""
+        tab = self.table
+        qf, vf, af, d1, fix, finite = _coupled_state(
+            tab.points, tab.start, tab.rows, self.kind, self.which, self.index, q, v, a
+        )
+        if not finite:
+            raise InvalidInputError("q, v, a have non-finite entries (NaN or inf)")
+        for i, function in self.others:
+            k = self.index[i]
+            self._set(qf, vf, af, d1, slice(None), i, function.eval(q[:, k]), v[:, k], a[:, k])
+        for t, i in zip(*np.nonzero(fix), strict=True):
+            k = self.index[i]
+            values = self.functions[i].eval(float(q[t, k]))
+            self._set(qf, vf, af, d1, t, i, values, v[t, k], a[t, k])
+        tr = self.tree
+        return _coupled_rnea(
+            tr.ints, tr.reals, tr.gravity, tr.armature, qf, vf, af, d1, self.index, self.n
+        )
+
+    @staticmethod
+    def _set(qf, vf, af, d1, t, i, values, xd, xdd) -> None:
+        """Full joint i at frames t from (f, f', f'') and the coordinate's xd, xdd, in the
+        order of :func:`_coupled_state`."""
+        f, g1, g2 = values
+        qf[t, i], vf[t, i], af[t, i], d1[t, i] = f, g1 * xd, g1 * xdd + (g2 * xd) * xd, g1
 
 
-def _columns(p: np.ndarray) -> slice | np.ndarray:
-    """The columns ``p`` as a slice when they are consecutive (a view rather than a copy)."""
-    if p.size and np.array_equal(p, np.arange(p[0], p[0] + p.size)):
-        return slice(int(p[0]), int(p[0]) + p.size)
-    return p
+@njit(cache=True)
+def _coupled_state(points, start, rows, kind, which, index, q, v, a):
+    """(q_full, qd_full, qdd_full, f' (each (T, n_full)), where OpenSim's scalar path is to be
+    taken (T, n_full), whether q, v, a are finite) for the states q, v, a (T, n): full joint i
+    follows coordinate index[i] through its coupling function f,
+    q_full = f(x), qd_full = f'(x) xd, qdd_full = f'(x) xdd + (f''(x) xd) xd."""
+    T, nf = q.shape[0], index.size
+    qf, vf, af, d1 = np.empty((T, nf)), np.empty((T, nf)), np.empty((T, nf)), np.empty((T, nf))
+    fix = np.zeros((T, nf), dtype=np.bool_)
+    finite = True
+    for t in range(T):
+        for k in range(q.shape[1]):
+            if not (np.isfinite(q[t, k]) and np.isfinite(v[t, k]) and np.isfinite(a[t, k])):
+                finite = False
+        for i in range(nf):
+            k = index[i]
+            x, xd, xdd = q[t, k], v[t, k], a[t, k]
+            if kind[i] == IDENTITY:
+                qf[t, i], vf[t, i], af[t, i], d1[t, i] = x, xd, xdd, 1.0
+            elif kind[i] == TABLE:
+                f, g1, g2, fix[t, i] = _piece(points, start, rows, which[i], x)
+                qf[t, i], vf[t, i], af[t, i], d1[t, i] = f, g1 * xd, g1 * xdd + (g2 * xd) * xd, g1
+    return qf, vf, af, d1, fix, finite
+
+
+@njit(cache=True)
+def _coupled_rnea(ints, reals, gravity, armature, qf, vf, af, d1, index, n):
+    """tau (T, n) = J^T tau_full: tau[index[i]] += f'_i tau_full[i], tau_full the full model's
+    RNEA at each frame's q_full, qd_full, qdd_full."""
+    nj, T, nf = ints.shape[0], qf.shape[0], qf.shape[1]
+    tau = np.zeros((T, n))
+    tau_full = np.empty(nf)
+    G, vel, acc, frc = np.empty((nj, 12)), np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
+    for t in range(T):
+        rnea_into(ints, reals, gravity, armature, qf[t], vf[t], af[t], G, vel, acc, frc, tau_full)
+        for i in range(nf):
+            tau[t, index[i]] += d1[t, i] * tau_full[i]
+    return tau
 
 
 def inverse_dynamics_batch(model: CoupledModel, q, v, a) -> np.ndarray:
     """tau for a whole trajectory: ``q``, ``v``, ``a`` of shape (T, n) -> (T, n) (N m or N).
-    The couplings are evaluated once for all frames, the full model's RNEA runs over the batch
-    in one Pinocchio call on the model with its x, y, theta chains merged into planar joints
-    (:class:`biomech.planar.Planar`), and tau = J^T tau_full for all frames as one product."""
-    q, v, a = (np.asarray(x, dtype=float) for x in (q, v, a))
+    Two compiled passes over the frames (:class:`_Batch`): the couplings, then the full
+    model's RNEA (:mod:`biomech.tree`) and tau = J^T tau_full."""
+    q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
     if q.ndim != 2 or q.shape[1] != model.nq or v.shape != q.shape or a.shape != q.shape:
         raise InvalidInputError(
             f"q, v, a must have the same shape (T, {model.nq}), got {q.shape}, {v.shape}, {a.shape}"
         )
-    qva = np.concatenate((q.T, v.T, a.T))  # (3 n, T)
-    if not np.isfinite(qva).all():
-        raise InvalidInputError("q, v, a have non-finite entries (NaN or inf)")
     batch = model.__dict__.get("_batch")
     if batch is None:
         batch = model.__dict__["_batch"] = _Batch(model)
-    return batch.inverse_dynamics(qva)
+    return batch.inverse_dynamics(q, v, a)
 
 
 def from_mimic_urdf(urdf_path) -> CoupledModel:

@@ -224,11 +224,12 @@ def _cross_add(w0, w1, w2, p0, p1, p2, u0, u1, u2):
 
 
 @njit(cache=True, inline="always")
-def _rnea_into(ints, reals, gravity, armature, q, v, a, G, vel, acc, frc, tau):
-    """tau (nv,) = RNEA(q, v, a) with the scratch G (nj, 12) (the joints' motions M_J),
-    vel, acc, frc (nj, 6). (Helpers that take arrays have no branches: numba keeps the
-    reference counting of arrays passed into a branching helper, which costs more than the
-    arithmetic.)"""
+def rnea_into(ints, reals, gravity, armature, q, v, a, G, vel, acc, frc, tau):
+    """tau (nv,) = RNEA(q, v, a) (N m or N) written into ``tau``, for kernels that loop over
+    states (:func:`rnea_batch`); G (nj, 12), vel, acc, frc (nj, 6) are scratch (the joints'
+    motions M_J, velocities, accelerations, forces). (The helpers that take arrays have no
+    branches: numba keeps the reference counting of arrays passed into a branching helper,
+    which costs more than the arithmetic.)"""
     nj = ints.shape[0]
     for k in range(6):
         vel[0, k] = 0.0
@@ -357,7 +358,7 @@ def rnea(ints, reals, gravity, armature, q, v, a):
     nj = ints.shape[0]
     tau = np.empty(v.size)
     L, vel, acc, frc = np.empty((nj, 12)), np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
-    _rnea_into(ints, reals, gravity, armature, q, v, a, L, vel, acc, frc, tau)
+    rnea_into(ints, reals, gravity, armature, q, v, a, L, vel, acc, frc, tau)
     return tau
 
 
@@ -368,7 +369,7 @@ def rnea_batch(ints, reals, gravity, armature, q, v, a):
     tau = np.empty((T, v.shape[1]))
     L, vel, acc, frc = np.empty((nj, 12)), np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
     for t in range(T):
-        _rnea_into(ints, reals, gravity, armature, q[t], v[t], a[t], L, vel, acc, frc, tau[t])
+        rnea_into(ints, reals, gravity, armature, q[t], v[t], a[t], L, vel, acc, frc, tau[t])
     return tau
 
 
