@@ -32,7 +32,7 @@ from biomech import validate
 from biomech.errors import InvalidInputError, UnknownFrameError, URDFError
 from biomech.models.model import Model
 from biomech.opensim import functions as fn
-from biomech.tree import Tree, rnea_into
+from biomech.tree import Tree, rnea_into, subtract_wrenches_into, world_into
 
 if TYPE_CHECKING:
     from biomech.opensim.reader import Document
@@ -506,7 +506,8 @@ class _Batch:
     :class:`_Table`; ``kind`` and ``which`` say how each full joint is taken), then, after
     Python has evaluated what the kernel left to it (``others``: the couplings that are not
     tables; entries where OpenSim takes its scalar path), :func:`_coupled_rnea` (the full
-    model's RNEA, :mod:`biomech.tree`, and tau = J^T tau_full, frame by frame)."""
+    model's RNEA, :mod:`biomech.tree`, and tau = J^T tau_full, frame by frame). :meth:`state`
+    is the first pass alone."""
 
     def __init__(self, model: CoupledModel) -> None:
         c = model.coupling
@@ -525,8 +526,9 @@ class _Batch:
         #: the table's functions by full joint
         self.functions = {int(coupled[k]): c.functions[coupled[k]] for k in self.table.table}
 
-    def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-        """tau (T, n) from q, v, a (T, n), C-contiguous float64."""
+    def state(self, q: np.ndarray, v: np.ndarray, a: np.ndarray):
+        """(q_full, qd_full, qdd_full, f') (each (T, n_full)) from q, v, a (T, n),
+        C-contiguous float64."""
         tab = self.table
         qf, vf, af, d1, fix, finite = _coupled_state(
             tab.points, tab.start, tab.rows, self.kind, self.which, self.index, q, v, a
@@ -540,10 +542,16 @@ class _Batch:
             k = self.index[i]
             values = self.functions[i].eval(float(q[t, k]))
             self._set(qf, vf, af, d1, t, i, values, v[t, k], a[t, k])
-        tr = self.tree
-        return _coupled_rnea(
-            tr.ints, tr.reals, tr.gravity, tr.armature, qf, vf, af, d1, self.index, self.n
-        )
+        return qf, vf, af, d1
+
+    def inverse_dynamics(
+        self, q: np.ndarray, v: np.ndarray, a: np.ndarray, body_joint=None, wrench=None
+    ) -> np.ndarray:
+        """tau (T, n) from q, v, a (T, n), C-contiguous float64, with the wrenches
+        ``wrench`` (T, nb, 6) (force, moment about the world origin) on the bodies of the
+        full model's joints ``body_joint`` (nb,) (:func:`_coupled_rnea`)."""
+        qf, vf, af, d1 = self.state(q, v, a)
+        return coupled_rnea(self.tree, qf, vf, af, d1, self.index, self.n, body_joint, wrench)
 
     @staticmethod
     def _set(qf, vf, af, d1, t, i, values, xd, xdd) -> None:
@@ -578,19 +586,48 @@ def _coupled_state(points, start, rows, kind, which, index, q, v, a):
     return qf, vf, af, d1, fix, finite
 
 
+def coupled_rnea(tree: Tree, qf, vf, af, d1, index, n: int, body_joint=None, wrench=None):
+    """tau (T, n) (N m or N) = J^T (RNEA(q_full, qd_full, qdd_full) - sum_b J_b^T w_b) of
+    the full model packed in ``tree``, with J = diag(f') then the sum into coordinate
+    ``index[i]`` of each full joint i (:func:`_coupled_rnea`); the gravity and armature are
+    read from the Pinocchio model at each call."""
+    pm = tree.model
+    gravity = np.r_[pm.gravity.linear, pm.gravity.angular]
+    if body_joint is None:
+        body_joint, wrench = np.zeros(0, dtype=np.int64), np.zeros((len(qf), 0, 6))
+    return _coupled_rnea(
+        tree.ints, tree.reals, gravity, np.asarray(pm.armature, dtype=float), qf, vf, af, d1,
+        index, n, np.asarray(body_joint, dtype=np.int64), np.ascontiguousarray(wrench, float),
+    )  # fmt: skip
+
+
 @njit(cache=True)
-def _coupled_rnea(ints, reals, gravity, armature, qf, vf, af, d1, index, n):
-    """tau (T, n) = J^T tau_full: tau[index[i]] += f'_i tau_full[i], tau_full the full model's
-    RNEA at each frame's q_full, qd_full, qdd_full."""
+def _coupled_rnea(ints, reals, gravity, armature, qf, vf, af, d1, index, n, body_joint, wrench):
+    """tau (T, n): tau[index[i]] += f'_i tau_full[i], tau_full the full model's RNEA at each
+    frame's q_full, qd_full, qdd_full less the generalized forces of the wrenches
+    ``wrench[t]`` (nb, 6) on the bodies of joints ``body_joint`` (nb,)."""
     nj, T, nf = ints.shape[0], qf.shape[0], qf.shape[1]
     tau = np.zeros((T, n))
     tau_full = np.empty(nf)
     G, vel, acc, frc = np.empty((nj, 12)), np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
+    Gw, W = np.empty((nj + 1, 12)), np.empty((nj, 12))
     for t in range(T):
         rnea_into(ints, reals, gravity, armature, qf[t], vf[t], af[t], G, vel, acc, frc, tau_full)
+        if body_joint.size:
+            world_into(ints, reals, qf[t], Gw, W)
+            subtract_wrenches_into(ints, reals, W, body_joint, wrench[t], tau_full)
         for i in range(nf):
             tau[t, index[i]] += d1[t, i] * tau_full[i]
     return tau
+
+
+def batch(model: CoupledModel) -> _Batch:
+    """The model's :class:`_Batch`, made on first use (its tree packs the model as it is
+    then; the gravity and armature are read at each call)."""
+    b = model.__dict__.get("_batch")
+    if b is None:
+        b = model.__dict__["_batch"] = _Batch(model)
+    return b
 
 
 def inverse_dynamics_batch(model: CoupledModel, q, v, a) -> np.ndarray:
@@ -602,10 +639,7 @@ def inverse_dynamics_batch(model: CoupledModel, q, v, a) -> np.ndarray:
         raise InvalidInputError(
             f"q, v, a must have the same shape (T, {model.nq}), got {q.shape}, {v.shape}, {a.shape}"
         )
-    batch = model.__dict__.get("_batch")
-    if batch is None:
-        batch = model.__dict__["_batch"] = _Batch(model)
-    return batch.inverse_dynamics(q, v, a)
+    return batch(model).inverse_dynamics(q, v, a)
 
 
 def from_mimic_urdf(urdf_path) -> CoupledModel:

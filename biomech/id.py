@@ -40,13 +40,14 @@ import numpy as np
 import pinocchio as pin
 from scipy.interpolate import make_interp_spline
 
+from biomech import coupling
 from biomech.errors import InvalidInputError
 from biomech.io import forceplates as fp
 from biomech.io.c3d import Recording
 from biomech.io.errors import ColumnError, TrialError
 from biomech.io.external_loads import ExternalLoads
 from biomech.io.table import Table
-from biomech.joint_tree import JointTree
+from biomech.tree import Tree, frame_placements_batch
 
 #: OpenSim's InverseDynamicsTool cut-off for the coordinates in its examples (Hz)
 DEFAULT_CUTOFF_HZ = 6.0
@@ -396,60 +397,57 @@ def world_wrenches(load: ExternalLoad, F, p, T, placement) -> np.ndarray:
 # -- 4. inverse dynamics ----------------------------------------------------------------------
 
 
-def _full_state(model, kin: Kinematics):
-    """(q, v, a of the full joint set (T, n_full), d1 (T, n_full) or None): the couplings
-    evaluated once for every frame."""
-    if not hasattr(model, "coupling"):
-        return kin.q, kin.qd, kin.qdd, None
-    c = model.coupling
-    f, d1, d2 = c.values(kin.q)
-    xd = kin.qd[:, c.index]
-    return f, d1 * xd, d1 * kin.qdd[:, c.index] + d2 * xd * xd, d1
-
-
 def inverse_dynamics(model, kin: Kinematics, loads=()) -> np.ndarray:
     """Generalized forces (T, n) (N m or N) of ``kin`` with the external ``loads`` applied to
     their bodies (step 4 of the module docstring), for all frames at once:
 
         tau_full = RNEA(q, v, a) - sum_loads J_b(q)^T w_b,   tau = J_c^T tau_full,
 
-    RNEA over the batch in one Pinocchio call (``rneaInParallel``); J_b^T w_b, for the joints
-    i that move the load's body b, is v_i . F + w_i . M with (v_i, w_i) joint i's spatial motion
-    vector about the ground origin (:meth:`biomech.joint_tree.JointTree.spatial_columns`, all
-    frames at once) and w_b = (F, M) the load's wrench about the ground origin
-    (:func:`world_wrenches`); J_c the coupling's."""
+    in two compiled passes over the frames (:class:`biomech.coupling._Batch`: the couplings,
+    then the full model's RNEA of :mod:`biomech.tree`, the loads' share and J_c^T). J_b^T w_b
+    is, for the joints j that move the load's body b, v_j . F + w_j . M with (v_j, w_j) joint
+    j's motion vector about the ground origin and w_b = (F, M) the load's wrench about the
+    ground origin (:func:`world_wrenches`); J_c the coupling's (the identity for a model
+    without one)."""
     loads = list(loads)
     check_bodies(model, loads)
     for name, x in (("q", kin.q), ("q_dot", kin.qd), ("q_ddot", kin.qdd)):
         if not np.all(np.isfinite(x)):
             raise TrialError(f"the trial's {name} has non-finite values (NaN or inf)")
-    qf, vf, af, d1 = _full_state(model, kin)
-    pool = pin.ModelPool(model.pin, 1)  # a copy of the model as it is now (its gravity)
-    tau_full = np.array(pin.rneaInParallel(1, pool, qf.T, vf.T, af.T)).T.reshape(qf.shape)
+    if any(j.nq != 1 or j.nv != 1 for j in model.pin.joints[1:]):
+        raise TrialError(
+            f"model {model.name!r} has joints of more than one coordinate (a free base?); "
+            "the inverse dynamics of a trial takes models of 1-DOF joints"
+        )
+    q, qd, qdd = (np.ascontiguousarray(x, dtype=float) for x in (kin.q, kin.qd, kin.qdd))
+    if hasattr(model, "coupling"):
+        b = coupling.batch(model)
+        tree, index = b.tree, b.index
+        qf, vf, af, d1 = b.state(q, qd, qdd)
+    else:
+        tree = model.__dict__.get("_tree")
+        if tree is None:
+            tree = model.__dict__["_tree"] = Tree(model.pin)
+        index = np.arange(model.nv, dtype=np.int64)
+        qf, vf, af, d1 = q, qd, qdd, np.ones_like(q)
+    body_joint, wrench = None, None
     if loads:
-        tree = JointTree(model, "the inverse dynamics of a trial")
-        R, o = tree.placements(qf)
-        v, w = tree.spatial_columns(R, o)
+        frames = sorted(
+            {f for load in loads for f in (load.force_frame, load.point_frame)} - {"ground"}
+        )
+        if frames:
+            R, o = frame_placements_batch(tree.ints, tree.reals, qf, *tree.frames(frames))
 
         def placement(frame: str):
-            joint, X = tree.frame(frame)
-            if joint < 0:
-                return np.broadcast_to(X.rotation, R[:, 0].shape), np.broadcast_to(
-                    X.translation, o[:, 0].shape
-                )
-            return R[:, joint] @ X.rotation, (R[:, joint] @ X.translation) + o[:, joint]
+            k = frames.index(frame)
+            return R[:, k], o[:, k]
 
-        for load in loads:
+        body_joint = [0 if ld.body == "ground" else tree.frames([ld.body])[0][0] for ld in loads]
+        wrench = np.empty((len(qf), len(loads), 6))
+        for k, load in enumerate(loads):
             F, p, T = load.at(kin.time)
-            wrench = world_wrenches(load, F, p, T, placement)
-            joint, _ = tree.frame(load.body)
-            moved = tree.ancestors(joint)
-            tau_full[:, moved] -= np.einsum("tia,ta->ti", v[:, moved], wrench[:, :3])
-            tau_full[:, moved] -= np.einsum("tia,ta->ti", w[:, moved], wrench[:, 3:])
-    if d1 is None:
-        return tau_full
-    c = model.coupling
-    return (d1 * tau_full) @ c.jacobian_from(np.ones(c.n_full))
+            wrench[:, k] = world_wrenches(load, F, p, T, placement)
+    return coupling.coupled_rnea(tree, qf, vf, af, d1, index, model.nv, body_joint, wrench)
 
 
 def generalized_force_labels(model) -> list[str]:

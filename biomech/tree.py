@@ -392,10 +392,11 @@ def _compose(A, j, oa, pa, B, i, ob, pb, out, k):
 
 
 @njit(cache=True)
-def _world(ints, reals, q):
-    """oMi (nj, 12) of every joint (rotation row-major, translation; the universe at 0)."""
+def world_into(ints, reals, q, G, W):
+    """oMi of every joint into W (nj, 12) (rotation row-major, translation; the universe at
+    0) at ``q``; G (nj + 1, 12) is scratch."""
     nj = ints.shape[0]
-    W, G, XG = np.zeros((nj, 12)), np.zeros((nj, 12)), np.empty((1, 12))
+    W[0] = 0.0
     W[0, 0] = W[0, 4] = W[0, 8] = 1.0
     for i in range(1, nj):
         par, typ, iq, flags = ints[i, 0], ints[i, 1], ints[i, 2], ints[i, 4]
@@ -404,16 +405,72 @@ def _world(ints, reals, q):
             _rodrigues(G, i, ax, ay, az, np.cos(q[iq]), np.sin(q[iq]))
         elif typ == PRISMATIC:
             d = q[iq]
+            G[i] = 0.0
             G[i, 0] = G[i, 4] = G[i, 8] = 1.0
             G[i, 9], G[i, 10], G[i, 11] = ax * d, ay * d, az * d
         else:
             _free_flyer(G, i, q, iq)
         if flags & IDENTITY_PLACEMENT:
             _compose(W, par, 0, 9, G, i, 0, 9, W, i)
-        else:
-            _compose(reals, i, ROTATION, TRANSLATION, G, i, 0, 9, XG, 0)
-            _compose(W, par, 0, 9, XG, 0, 0, 9, W, i)
+        else:  # X_i M_J into the last row of G
+            _compose(reals, i, ROTATION, TRANSLATION, G, i, 0, 9, G, nj)
+            _compose(W, par, 0, 9, G, nj, 0, 9, W, i)
+
+
+@njit(cache=True)
+def _world(ints, reals, q):
+    """oMi (nj, 12) of every joint (:func:`world_into`)."""
+    nj = ints.shape[0]
+    W = np.empty((nj, 12))
+    world_into(ints, reals, q, np.empty((nj + 1, 12)), W)
     return W
+
+
+@njit(cache=True)
+def frame_placements_batch(ints, reals, q, frame_joint, frame_placement):
+    """(R (T, nf, 3, 3), o (T, nf, 3) (m)): the frames on joints ``frame_joint`` (nf,) at
+    ``frame_placement`` (nf, 12) in them (:meth:`Tree.frames`) in the world, at the
+    configurations ``q`` (T, nq)."""
+    nj, T, nf = ints.shape[0], q.shape[0], frame_joint.size
+    G, W, F = np.empty((nj + 1, 12)), np.empty((nj, 12)), np.empty((nf, 12))
+    R, o = np.empty((T, nf, 3, 3)), np.empty((T, nf, 3))
+    for t in range(T):
+        world_into(ints, reals, q[t], G, W)
+        for f in range(nf):
+            _compose(W, frame_joint[f], 0, 9, frame_placement, f, 0, 9, F, f)
+            for r in range(3):
+                R[t, f, r, 0], R[t, f, r, 1] = F[f, 3 * r], F[f, 3 * r + 1]
+                R[t, f, r, 2], o[t, f, r] = F[f, 3 * r + 2], F[f, 9 + r]
+    return R, o
+
+
+@njit(cache=True)
+def subtract_wrenches_into(ints, reals, W, body_joint, wrench, tau):
+    """tau -= sum_b J_b^T w_b (N m or N): the generalized forces of the wrenches ``wrench``
+    (nb, 6) (force, then moment about the world origin, world axes) on the bodies of joints
+    ``body_joint`` (nb,), at the joint placements W (:func:`world_into`). For a joint j that
+    moves body b, the column of J_b is S_j about the world origin, (v_j, w_j), and its share
+    is v_j . F + w_j . M."""
+    for b in range(body_joint.size):
+        j = body_joint[b]
+        F0, F1, F2 = wrench[b, 0], wrench[b, 1], wrench[b, 2]
+        M0, M1, M2 = wrench[b, 3], wrench[b, 4], wrench[b, 5]
+        while j > 0:
+            typ, iv = ints[j, 1], ints[j, 3]
+            ax, ay, az = reals[j, 0], reals[j, 1], reals[j, 2]
+            if typ == REVOLUTE:
+                s0, s1, s2, s3, s4, s5 = _motion_world(W, j, 0.0, 0.0, 0.0, ax, ay, az)
+                tau[iv] -= s0 * F0 + s1 * F1 + s2 * F2 + s3 * M0 + s4 * M1 + s5 * M2
+            elif typ == PRISMATIC:
+                s0, s1, s2, s3, s4, s5 = _motion_world(W, j, ax, ay, az, 0.0, 0.0, 0.0)
+                tau[iv] -= s0 * F0 + s1 * F1 + s2 * F2 + s3 * M0 + s4 * M1 + s5 * M2
+            else:
+                for k in range(6):
+                    e = np.zeros(6)
+                    e[k] = 1.0
+                    s0, s1, s2, s3, s4, s5 = _motion_world(W, j, e[0], e[1], e[2], e[3], e[4], e[5])
+                    tau[iv + k] -= s0 * F0 + s1 * F1 + s2 * F2 + s3 * M0 + s4 * M1 + s5 * M2
+            j = ints[j, 0]
 
 
 @njit(cache=True, inline="always")
