@@ -1,7 +1,8 @@
 """biomech.tree: a Pinocchio model's tree as arrays and its recursions as compiled kernels.
 
-Second source: Pinocchio's own rnea, crba, nonLinearEffects, frame placements and
-getFrameJacobian (LOCAL_WORLD_ALIGNED) at seeded random states, on a random tree with every
+Second source: Pinocchio's own rnea (with and without external forces), crba,
+nonLinearEffects, frame placements and getFrameJacobian (LOCAL_WORLD_ALIGNED) at seeded
+random states, on a random tree with every
 joint type the kernels take (aligned and unaligned revolute and prismatic joints, a
 free-flyer, massless bodies, identity and random placements, armature), on Arm26 and
 Gait10dof18musc and on every URDF model biomech ships.
@@ -88,10 +89,28 @@ def compare(model: pin.Model, rng: np.random.Generator, states: int = 3) -> None
             assert_close(o[k], data.oMf[k].translation, TREE_REL, f"{what} {frames[k]} origin")
             ref = pin.getFrameJacobian(model, data, k, pin.LOCAL_WORLD_ALIGNED)
             assert_close(J[k], ref, TREE_REL, f"{what} {frames[k]} Jacobian")
+        # wrenches (force, moment about the world origin) on random bodies: Pinocchio's RNEA
+        # with the same forces in the joints' frames
+        body = rng.integers(0, model.njoints, 3)
+        wrench = rng.normal(size=(3, 6))
+        fext = [pin.Force.Zero() for _ in range(model.njoints)]
+        for b, w in zip(body.tolist(), wrench, strict=True):
+            fext[b] += data.oMi[b].actInv(pin.Force(w[:3], w[3:]))
+        ref = pin.rnea(model, data, q, v, a, fext) - pin.rnea(model, data, q, v, a)
+        W, tau = np.empty((model.njoints, 12)), np.zeros(model.nv)
+        tree.world_into(t.ints, t.reals, q, np.empty((model.njoints + 1, 12)), W)
+        tree.subtract_wrenches_into(t.ints, t.reals, W, body, wrench, tau)
+        assert_close(tau, ref, TREE_REL, f"{what} wrenches")
     q, v, a = np.array(qs), np.array(vs), np.array(as_)
     batch = tree.rnea_batch(t.ints, t.reals, t.gravity, t.armature, q, v, a)
     ref = [pin.rnea(model, data, *x) for x in zip(q, v, a, strict=True)]
     assert_close(batch, np.array(ref), TREE_REL, f"{model.name} rnea_batch")
+    R, o = tree.frame_placements_batch(t.ints, t.reals, q, joint, placement)
+    for s in range(states):
+        pin.framesForwardKinematics(model, data, q[s])
+        for k in range(len(frames)):
+            assert_close(R[s, k], data.oMf[k].rotation, TREE_REL, f"{frames[k]} batch rotation")
+            assert_close(o[s, k], data.oMf[k].translation, TREE_REL, f"{frames[k]} batch origin")
 
 
 def test_every_joint_type_matches_pinocchio(rng):
