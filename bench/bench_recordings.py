@@ -15,10 +15,10 @@ OpenSim 4.6's own tools, side by side in one run.
     python -m bench.bench_recordings        (from the checkout root)
 
 Prints the best of several rounds (process CPU time, s: steadier than the wall clock on a
-shared machine), the ratios OpenSim / biomech against the
-goals (IK >= 5x at the same marker error, ID >= 20x including filtering) and the largest
-difference between the two results. OpenSim writes opensim.log and its outputs into a
-temporary folder.
+shared machine; biomech's ID runs once before, which loads its compiled kernels), the
+ratios OpenSim / biomech against the goals (IK >= 5x at the same marker error, ID >= 20x
+including filtering) and the largest difference between the two results. OpenSim writes
+opensim.log and its outputs into a temporary folder.
 """
 
 from __future__ import annotations
@@ -171,6 +171,7 @@ def main() -> int:
                 out["id"] = bid.run(model, read_storage(MOTION), loads, 6.0)
                 write_storage(Path(tmp) / "biomech_ID.sto", out["id"])
 
+            run_id()  # warm-up: the first call loads (or compiles) biomech's numba kernels
             t_osim_id, t_id = best(run_osim_id), best(run_id)
             theirs = read_storage(Path(tmp) / "osim_ID.sto")
         finally:
