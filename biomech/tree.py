@@ -559,21 +559,21 @@ def crba(ints, reals, armature, q):
         if ints[i, 4] & MASSLESS:
             continue
         m = reals[i, MASS]
-        c = np.empty(3)
-        for r in range(3):
-            c[r] = W[i, 9 + r] + W[i, 3 * r] * reals[i, LEVER]
-            c[r] += W[i, 3 * r + 1] * reals[i, LEVER + 1] + W[i, 3 * r + 2] * reals[i, LEVER + 2]
-        C = np.array(((0.0, -c[2], c[1]), (c[2], 0.0, -c[0]), (-c[1], c[0], 0.0)))
+        lx, ly, lz = reals[i, LEVER], reals[i, LEVER + 1], reals[i, LEVER + 2]
+        cx = W[i, 9] + W[i, 0] * lx + W[i, 1] * ly + W[i, 2] * lz
+        cy = W[i, 10] + W[i, 3] * lx + W[i, 4] * ly + W[i, 5] * lz
+        cz = W[i, 11] + W[i, 6] * lx + W[i, 7] * ly + W[i, 8] * lz
+        C = ((0.0, -cz, cy), (cz, 0.0, -cx), (-cy, cx, 0.0))
         for r in range(3):
             Ic[i, r, r] = m
             for b in range(3):
-                Ic[i, r, 3 + b] = -m * C[r, b]
-                Ic[i, 3 + r, b] = m * C[r, b]
+                Ic[i, r, 3 + b] = -m * C[r][b]
+                Ic[i, 3 + r, b] = m * C[r][b]
                 acc = 0.0
                 for k in range(3):
                     for n in range(3):
                         acc += W[i, 3 * r + k] * reals[i, INERTIA + 3 * k + n] * W[i, 3 * b + n]
-                    acc -= m * C[r, k] * C[k, b]
+                    acc -= m * C[r][k] * C[k][b]
                 Ic[i, 3 + r, 3 + b] = acc
     for i in range(nj - 1, 1, -1):
         if ints[i, 0] > 0:
