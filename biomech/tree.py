@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from biomech.errors import UnsupportedFeatureError
+from biomech.errors import UnknownFrameError, UnsupportedFeatureError
 
 #: joint type codes of ``ints[:, 1]``
 REVOLUTE, PRISMATIC, FREE_FLYER = 0, 1, 2
@@ -57,8 +57,9 @@ N_REALS = 28
 
 class Tree:
     """A Pinocchio model's tree as arrays (see the module docstring): ``ints`` (njoints, 6),
-    ``reals`` (njoints, 28), ``gravity`` (6,) (m/s^2), ``armature`` (nv,), ``nq``, ``nv``;
-    ``model`` the Pinocchio model (its frames name the placements of :meth:`frames`)."""
+    ``reals`` (njoints, 28), ``gravity`` (6,) (m/s^2), ``armature`` (nv,), ``nq``, ``nv``, as
+    the model is when packed; ``model`` the Pinocchio model (its frames name the placements
+    of :meth:`frames`)."""
 
     def __init__(self, model: pin.Model) -> None:
         nj = model.njoints
@@ -81,8 +82,9 @@ class Tree:
             inertia = model.inertias[i]
             massless = inertia.mass == 0.0 and not np.any(inertia.inertia)
             flags = (IDENTITY_PLACEMENT if X.isIdentity(0.0) else 0) | (MASSLESS * massless)
-            aligned = [k for k in range(3) if abs(axis[k]) == 1.0] or [-1]  # axis +-e_k, or -1
-            ints[i] = (model.parents[i], code, joint.idx_q, joint.idx_v, flags, aligned[0])
+            aligned = np.flatnonzero(axis)  # the axis is +-e_k, or k = -1
+            k = int(aligned[0]) if aligned.size == 1 and abs(axis[aligned[0]]) == 1.0 else -1
+            ints[i] = (model.parents[i], code, joint.idx_q, joint.idx_v, flags, k)
             reals[i, AXIS:ROTATION] = axis
             reals[i, ROTATION:TRANSLATION] = X.rotation.ravel()
             reals[i, TRANSLATION:MASS] = X.translation
@@ -101,6 +103,11 @@ class Tree:
         joint = np.empty(len(names), dtype=np.int64)
         placement = np.empty((len(names), 12))
         for k, name in enumerate(names):
+            if not self.model.existFrame(name):
+                valid = ", ".join(f.name for f in self.model.frames)
+                raise UnknownFrameError(
+                    f"model {self.model.name!r} has no frame {name!r}; its frames are: {valid}"
+                )
             frame = self.model.frames[self.model.getFrameId(name)]
             joint[k] = frame.parentJoint
             placement[k, :9] = frame.placement.rotation.ravel()

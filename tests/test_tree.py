@@ -17,7 +17,7 @@ import pytest
 import biomech
 import biomech.opensim
 from biomech import tree
-from biomech.errors import UnsupportedFeatureError
+from biomech.errors import UnknownFrameError, UnsupportedFeatureError
 from tests.random_trees import random_inertia
 from tests.tolerances import TREE_REL, assert_close
 
@@ -87,7 +87,7 @@ def compare(model: pin.Model, rng: np.random.Generator, states: int = 3) -> None
         for k in range(len(frames)):
             assert_close(R[k], data.oMf[k].rotation, TREE_REL, f"{what} {frames[k]} rotation")
             assert_close(o[k], data.oMf[k].translation, TREE_REL, f"{what} {frames[k]} origin")
-            ref = pin.getFrameJacobian(model, data, k, pin.LOCAL_WORLD_ALIGNED)
+            ref = pin.getFrameJacobian(model, data, k, pin.LOCAL_WORLD_ALIGNED).reshape(6, -1)
             assert_close(J[k], ref, TREE_REL, f"{what} {frames[k]} Jacobian")
         # wrenches (force, moment about the world origin) on random bodies: Pinocchio's RNEA
         # with the same forces in the joints' frames
@@ -131,6 +131,23 @@ def test_gravity_and_a_floating_base_match_pinocchio(rng):
     model = pin.buildModelFromUrdf(str(biomech.models.urdf_path("body")), pin.JointModelFreeFlyer())
     model.gravity = pin.Motion(rng.normal(size=3), np.zeros(3))
     compare(model, rng, states=1)
+
+
+def test_a_nearly_aligned_axis_is_not_taken_for_aligned(rng):
+    """(1, 1e-9, 0) normalized has x = 1.0 exactly: its y component still counts."""
+    model = pin.Model()
+    jid = model.addJoint(
+        0, pin.JointModelRevoluteUnaligned(1.0, 1e-9, 0.0), pin.SE3.Random(), "nearly_x"
+    )
+    model.appendBodyToJoint(jid, pin.Inertia.Random(), pin.SE3.Identity())
+    assert tree.pack(model).ints[1, 5] == -1
+    compare(model, rng)
+
+
+def test_an_unknown_frame_names_the_valid_ones():
+    t = tree.pack(biomech.opensim.read(OSIM / "arm26.osim").pin)
+    with pytest.raises(UnknownFrameError, match="has no frame 'hand'; its frames are: universe"):
+        t.frames(["r_humerus", "hand"])
 
 
 def test_other_joint_types_are_refused():
