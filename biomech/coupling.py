@@ -586,7 +586,17 @@ def _coupled_state(points, start, rows, kind, which, index, q, v, a):
     return qf, vf, af, d1, fix, finite
 
 
-def coupled_rnea(tree: Tree, qf, vf, af, d1, index, n: int, body_joint=None, wrench=None):
+def coupled_rnea(
+    tree: Tree,
+    qf: np.ndarray,
+    vf: np.ndarray,
+    af: np.ndarray,
+    d1: np.ndarray,
+    index: np.ndarray,
+    n: int,
+    body_joint: np.ndarray | list[int] | None = None,
+    wrench: np.ndarray | None = None,
+) -> np.ndarray:
     """tau (T, n) (N m or N) = J^T (RNEA(q_full, qd_full, qdd_full) - sum_b J_b^T w_b) of
     the full model packed in ``tree``, with J = diag(f') then the sum into coordinate
     ``index[i]`` of each full joint i (:func:`_coupled_rnea`); the gravity and armature are

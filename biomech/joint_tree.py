@@ -1,6 +1,6 @@
 """The placements of every joint of a tree of 1-DOF joints for many configurations at once
-(numpy over the configurations, one pass over the joints): the kinematics that the inverse
-kinematics and the inverse dynamics of a whole trial share.
+(numpy over the configurations, one pass over the joints): the kinematics of the inverse
+kinematics of a whole trial.
 
 Joint i with parent p, placement X_i = (E_i, t_i) in its parent's frame and unit axis a_i (its
 motion subspace, constant in the joint frame, read from Pinocchio) is at
