@@ -9,9 +9,7 @@ motion subspace, constant in the joint frame, read from Pinocchio) is at
     prismatic:  R_i = R_p E_i,                 o_i = o_p + R_p (t_i + E_i a_i q_i),
 
 Rot by Rodrigues' formula I + sin q K + (1 - cos q) K^2 with K = [a_i]_x (q the joint's own
-coordinate, the full joint vector of a coupled model). Its axis in the ground is R_i a_i, and
-its spatial motion vector about the ground origin (the column of Pinocchio's WORLD Jacobian)
-is (o_i x R_i a_i, R_i a_i) for a revolute joint and (R_i a_i, 0) for a prismatic one.
+coordinate, the full joint vector of a coupled model). Its axis in the ground is R_i a_i.
 """
 
 from __future__ import annotations
@@ -92,10 +90,3 @@ class JointTree:
     def axes(self, R: np.ndarray) -> np.ndarray:
         """The joint axes in the ground, (T, n, 3), from the placements' ``R``."""
         return (R @ self.axis[:, :, None])[..., 0]
-
-    def spatial_columns(self, R: np.ndarray, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(v (T, n, 3), w (T, n, 3)): each joint's spatial motion vector about the ground
-        origin in ground axes (the columns of Pinocchio's WORLD joint Jacobians)."""
-        a = self.axes(R)
-        rev = self.revolute[None, :, None]
-        return np.where(rev, np.cross(o, a), a), np.where(rev, a, 0.0)

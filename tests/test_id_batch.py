@@ -1,7 +1,7 @@
-"""The inverse dynamics of a whole trial at once (biomech.id.inverse_dynamics, on
-biomech.joint_tree) against Pinocchio frame by frame: its WORLD joint Jacobians, and RNEA with
-the external wrenches carried into each joint's frame, for loads expressed in bodies as well as
-in the ground."""
+"""The inverse dynamics of a whole trial at once (biomech.id.inverse_dynamics) against
+Pinocchio frame by frame: RNEA with the external wrenches carried into each joint's frame, for
+loads expressed in bodies as well as in the ground; and the joint placements and axes of
+biomech.joint_tree (the IK's kinematics) against Pinocchio's."""
 
 from pathlib import Path
 
@@ -23,21 +23,21 @@ def states(m, T=6, seed=5):
     return q, rng.normal(size=(T, m.nv)), rng.normal(size=(T, m.nv))
 
 
-def test_spatial_columns_are_pinocchios_world_jacobians():
+def test_joint_placements_and_axes_are_pinocchios():
     m = opensim.read(MODELS / "subject01.osim")
     tree = JointTree(m)
     q, _, _ = states(m)
     qf = m.coupling.phi(q)
     R, o = tree.placements(qf)
-    v, w = tree.spatial_columns(R, o)
+    axes = tree.axes(R)
     data = m.pin.createData()
     for t in range(len(q)):
         pin.computeJointJacobians(m.pin, data, qf[t])
         for i in range(tree.n):
             J = pin.getJointJacobian(m.pin, data, i + 1, pin.ReferenceFrame.WORLD)
             col = m.pin.joints[i + 1].idx_v
-            assert_close(v[t, i], J[:3, col], ROUNDOFF, f"v of joint {i}")
-            assert_close(w[t, i], J[3:, col], ROUNDOFF, f"w of joint {i}")
+            axis = J[3:, col] if tree.revolute[i] else J[:3, col]
+            assert_close(axes[t, i], axis, ROUNDOFF, f"axis of joint {i}")
             assert_close(R[t, i], data.oMi[i + 1].rotation, ROUNDOFF, "R")
             assert_close(o[t, i], data.oMi[i + 1].translation, ROUNDOFF, "o")
 
