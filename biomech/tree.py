@@ -230,7 +230,7 @@ def _cross_add(w0, w1, w2, p0, p1, p2, u0, u1, u2):
     return u0 + w1 * p2 - w2 * p1, u1 + w2 * p0 - w0 * p2, u2 + w0 * p1 - w1 * p0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def rnea_into(ints, reals, gravity, armature, q, v, a, G, vel, acc, frc, tau):
     """tau (nv,) = RNEA(q, v, a) (N m or N) written into ``tau``, for kernels that loop over
     states (:func:`rnea_batch`); G (nj, 12), vel, acc, frc (nj, 6) are scratch (the joints'
