@@ -214,3 +214,57 @@ def test_external_force_enters_by_virtual_work(gait, rng):
     assert_close(d.inverse_dynamics(gait, q, v, a, fext={joint: f}), expected)
     tau = d.inverse_dynamics(gait, q, v, a, fext={joint: f})
     assert_close(d.forward_dynamics(gait, q, v, tau, fext={joint: f}), a)
+
+
+def test_batch_state_is_the_single_frame_couplings_to_the_bit(rng):
+    """The batch's first pass (every frame's q_full, qd_full, qdd_full, f') against the
+    single-state couplings: a spline at random points, on its knots and within and just beyond
+    ROUNDOFF of its end knots (OpenSim's scalar path), and a polynomial (not a table)."""
+    x = np.sort(rng.uniform(-2.0, 2.0, 7))
+    spline = fn.SimmSpline(x, rng.normal(size=7))
+    r = fn.ROUNDOFF
+    on = np.r_[x, x[0] + r, x[-1] - r, x[0] + 2 * r, x[-1] - 2 * r, x[0] - r]
+    q2 = np.r_[on, rng.uniform(-3.0, 3.0, 20 - on.size)]
+    for j3 in (spline, fn.Polynomial((0.1, -0.2, 0.3, 0.5))):
+        coupling = Coupling(
+            ["j1", "j2"], ["j1", "j2", "j3"], [0, 1, 1],
+            [fn.Linear(1.0, 0.0), fn.Linear(1.0, 0.0), j3],
+            [-3.0, -3.0], [3.0, 3.0], [0.0, 0.0],
+        )  # fmt: skip
+        model = CoupledModel(MIMIC, coupling)
+        q = np.column_stack((rng.uniform(-3.0, 3.0, q2.size), q2))
+        v, a = rng.normal(size=q.shape), rng.normal(size=q.shape)
+        qf, vf, af, d1 = biomech.coupling.batch(model).state(q, v, a)
+        c = model.coupling
+        for t in range(len(q)):
+            f, g1, g2 = c.values(q[t])
+            xd, xdd = v[t][c.index], a[t][c.index]
+            assert np.array_equal(qf[t], f) and np.array_equal(d1[t], g1), (t, q[t])
+            assert np.array_equal(vf[t], g1 * xd)
+            assert np.array_equal(af[t], g1 * xdd + (g2 * xd) * xd)
+        tau = biomech.coupling.inverse_dynamics_batch(model, q, v, a)
+        for t in range(len(q)):
+            assert_close(tau[t], biomech.dynamics.inverse_dynamics(model, q[t], v[t], a[t]))
+
+
+def test_batch_reads_the_gravity_at_each_call(rng):
+    model = biomech.opensim.read(DATA / "opensim" / "arm26.osim")
+    q = np.array([model.random_q(rng) for _ in range(3)])
+    v, a = rng.normal(size=q.shape), rng.normal(size=q.shape)
+    biomech.coupling.inverse_dynamics_batch(model, q, v, a)  # packs the model
+    model.pin.gravity = pin.Motion(np.array([1.0, -3.0, 2.0]), np.zeros(3))
+    tau = biomech.coupling.inverse_dynamics_batch(model, q, v, a)
+    for t in range(len(q)):
+        assert_close(tau[t], biomech.dynamics.inverse_dynamics(model, q[t], v[t], a[t]))
+
+
+def test_batch_bad_input_names_what_was_wrong(gait):
+    q = np.zeros((4, gait.nq))
+    with pytest.raises(
+        InvalidInputError, match=r"the same shape \(T, 10\), got \(4, 10\), \(4, 9\)"
+    ):
+        biomech.coupling.inverse_dynamics_batch(gait, q, q[:, :9], q)
+    v = q.copy()
+    v[2, 3] = np.nan
+    with pytest.raises(InvalidInputError, match="q, v, a have non-finite entries"):
+        biomech.coupling.inverse_dynamics_batch(gait, q, v, q)
