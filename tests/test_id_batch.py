@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+import biomech
 import biomech.id as bid
 from biomech import opensim
 from biomech.joint_tree import JointTree
@@ -89,4 +90,33 @@ def test_batched_inverse_dynamics_is_rnea_frame_by_frame():
             fext[joint] += data.oMi[joint].actInv(pin.Force(F, np.cross(p, F) + T))
         full = pin.rnea(m.pin, data, f, d1 * x, d1 * qdd[t][c.index] + d2 * x * x, fext)
         expected = np.bincount(c.index, weights=d1 * full, minlength=c.n)
+        assert_close(tau[t], expected, ID_SOLVER_REL, f"tau at frame {t}")
+
+
+def test_a_model_without_couplings_is_rnea_with_the_loads():
+    """A biomech URDF model (arm7: no couplings, tau = tau_full) with a load on the forearm
+    expressed in the hand's frame, against Pinocchio's RNEA with the force in the joint frame."""
+    m = biomech.load("arm7")
+    rng = np.random.default_rng(11)
+    T = 4
+    q = rng.uniform(-0.5, 0.5, size=(T, m.nv))
+    qd, qdd = rng.normal(size=(T, m.nv)), rng.normal(size=(T, m.nv))
+    time = np.arange(T) * 0.01
+    load = bid.ExternalLoad(
+        "push", "forearm", time, 20 * rng.normal(size=(T, 3)), 0.1 * rng.normal(size=(T, 3)),
+        rng.normal(size=(T, 3)), "hand", "hand",
+    )  # fmt: skip
+    names = list(m.pin.names[1:])
+    tau = bid.inverse_dynamics(m, bid.Kinematics(time, names, q, qd, qdd), [load])
+    data = m.pin.createData()
+    for t in range(T):
+        pin.framesForwardKinematics(m.pin, data, q[t])
+        hand = data.oMf[m.pin.getFrameId("hand")]
+        F, p = hand.rotation @ load.force[t], hand.act(load.point[t])
+        fext = [pin.Force.Zero() for _ in range(m.pin.njoints)]
+        joint = m.pin.frames[m.pin.getFrameId("forearm")].parentJoint
+        fext[joint] = data.oMi[joint].actInv(
+            pin.Force(F, np.cross(p, F) + hand.rotation @ load.torque[t])
+        )
+        expected = pin.rnea(m.pin, data, q[t], qd[t], qdd[t], fext)
         assert_close(tau[t], expected, ID_SOLVER_REL, f"tau at frame {t}")
