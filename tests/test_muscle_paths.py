@@ -17,7 +17,7 @@ from biomech.muscles import (
     moment_arms,
     path_lengths,
 )
-from biomech.muscles.path import _current_path, _Kinematics, _length, _Seen, _wrap_path, wrapped
+from biomech.muscles.path import _current_paths, _Kinematics, wrapped
 from tests.osim_muscle import osim_cwd  # noqa: F401  (fixture)
 from tests.tolerances import (
     MOMENT_ARM_M,
@@ -216,14 +216,10 @@ def test_moment_arms_are_minus_the_length_derivative(pair):
 
 def on_ellipsoid(model, q):
     """(m,) bool: which muscles wrap over an ellipsoid at q."""
-    kin = _Kinematics(model, q, False)
     return np.array(
         [
-            any(
-                nd.wrap is not None and m.path.wraps[nd.wrap].wrap.kind == "ellipsoid"
-                for nd in _current_path(kin, m.path, q, model.nv)
-            )
-            for m in model.muscles
+            any(w >= 0 and m.path.wraps[w].wrap.kind == "ellipsoid" for w in c.wrap)
+            for m, c in zip(model.muscles, _current_paths(model, q), strict=True)
         ]
     )
 
@@ -231,9 +227,8 @@ def on_ellipsoid(model, q):
 def read_away(model, k, q):
     """Whether OpenSim reads a tangent point of muscle k at q away from where the path has it
     (see test_tangent_points_are_read_where_opensim_first_reads_them)."""
-    seen = _Seen()
-    latest = _wrap_path(_Kinematics(model, q, False), model.muscles[k].path, q, model.nv, seen)
-    return any(seen.read(nd) is not nd for nd in latest)
+    c = _current_paths(model, q)[k]
+    return not np.array_equal(c.p, c.latest)
 
 
 def held_derivative(model, k, q):
@@ -243,21 +238,21 @@ def held_derivative(model, k, q):
     if read_away(model, k, q):
         return None
     muscle = model.muscles[k]
-    latest = _wrap_path(_Kinematics(model, q, False), muscle.path, q, model.nv, _Seen())
+    c = _current_paths(model, q)[k]
 
     def length(x):
         kin = _Kinematics(model, x, False)
         total, prev = 0.0, None
-        for nd in latest:
-            local = nd.local
-            if nd.source is not None:
-                local = muscle.path.points[nd.source].local(x, model.nv)[0]
-            R, o, _ = kin.body(nd.body)
+        for j in range(len(c.p)):
+            local = c.local[j]
+            if c.source[j] >= 0:
+                local = muscle.path.points[c.source[j]].local(x, model.nv)[0]
+            R, o, _ = kin.body(c.body[j])
             p = o + R @ local
             if prev is not None:
-                same = prev[0].wrap is not None and prev[0].wrap == nd.wrap
-                total += nd.wrap_length if same else np.linalg.norm(p - prev[1])
-            prev = (nd, p)
+                same = c.wrap[j - 1] >= 0 and c.wrap[j - 1] == c.wrap[j]
+                total += c.wrap_length[j] if same else np.linalg.norm(p - prev)
+            prev = p
         return total
 
     out = np.empty(model.nv)
@@ -335,16 +330,20 @@ def test_tangent_points_are_read_where_opensim_first_reads_them():
     om = osim.Model(str(DATA / "arm26.osim"))
     state = om.initSystem()
     tri = [m.name for m in model.muscles].index("TRIlong")
-    muscle = model.muscles[tri]
     rng = np.random.default_rng(23)
     shifted = 0
     for q in arm26_states(model, rng, 6):
         set_state(om, state, model.coordinate_names, q)
         theirs = om.getMuscles().get("TRIlong").getLength(state)
-        seen = _Seen()
-        latest = _wrap_path(_Kinematics(model, q, False), muscle.path, q, model.nv, seen)
-        assert abs(seen.length(latest) - theirs) <= PATH_LENGTH_M
-        shifted += abs(_length(latest) - theirs) > 1e-3
+        c = _current_paths(model, q)[tri]
+        assert abs(path_lengths(model, q)[tri] - theirs) <= PATH_LENGTH_M
+        at_latest = sum(
+            c.wrap_length[j]
+            if c.wrap[j] >= 0 and c.wrap[j] == c.wrap[j - 1]
+            else np.linalg.norm(c.latest[j] - c.latest[j - 1])
+            for j in range(1, len(c.p))
+        )
+        shifted += abs(at_latest - theirs) > 1e-3
     assert shifted >= 2
 
 

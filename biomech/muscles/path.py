@@ -34,7 +34,7 @@ dl/dt = (dl/dq) qd, and muscle forces F (tension, N) give the generalized forces
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from math import sqrt
 from typing import TYPE_CHECKING
 
@@ -43,20 +43,14 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from biomech.errors import BiomechError, InvalidInputError
-from biomech.muscles import path_ellipsoid, path_wrap
+from biomech.muscles import path_ellipsoid, path_packed
 from biomech.muscles.musculotendon import Musculotendon
+from biomech.muscles.path_packed import CONDITIONAL_TOLERANCE as CONDITIONAL_TOLERANCE
 
 if TYPE_CHECKING:
     from biomech.covariant.coupled import CoupledChain
     from biomech.models.model import Model
     from biomech.opensim.functions import Function
-
-#: OpenSim's GeometryPath: wrapping stops when the path length changes by less than this (m)
-WRAP_CONVERGENCE = 0.0005
-#: OpenSim's GeometryPath: the most passes over the wrap objects of a path with two or more
-WRAP_PASSES = 8
-#: OpenSim's ConditionalPathPoint: a coordinate this close outside the range is inside (rad, m)
-CONDITIONAL_TOLERANCE = 1e-5
 
 
 class PathError(BiomechError):
@@ -98,9 +92,6 @@ class PathPoint:
     body: str
     location: np.ndarray
 
-    def active(self, q: np.ndarray) -> bool:
-        return True
-
     def local(self, q: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray | None]:
         """(location in the body (3,), its derivative by q (3, n) or None when fixed)."""
         return self.location, None
@@ -113,11 +104,6 @@ class ConditionalPoint(PathPoint):
 
     coordinate: CoordinateRef
     range: tuple[float, float] = (0.0, 0.0)
-
-    def active(self, q: np.ndarray) -> bool:
-        x, _ = self.coordinate.value(q)
-        lo, hi = self.range
-        return lo - CONDITIONAL_TOLERANCE <= x <= hi + CONDITIONAL_TOLERANCE
 
 
 @dataclass(frozen=True)
@@ -230,10 +216,8 @@ class Muscle:
 
 
 class _Kinematics:
-    """Body poses and frame Jacobians (in the independent coordinates) at one q, on demand,
-    and the wraps computed at this q (a wrap is a function of its segment's end points only,
-    and the passes over a path's wrap objects meet the same segments again); a model without
-    a coupling (a biomech URDF model) has q_full = q and J_phi = 1."""
+    """Body poses and frame Jacobians (in the independent coordinates) at one q, on demand; a
+    model without a coupling (a biomech URDF model) has q_full = q and J_phi = 1."""
 
     def __init__(self, model: Model, q: np.ndarray, jacobians: bool) -> None:
         self.model = model
@@ -249,199 +233,216 @@ class _Kinematics:
             pin.forwardKinematics(model.pin, model.data, f)
         self.jacobians = jacobians
         self._cache: dict[str, tuple] = {}
-        self._frames: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self.wraps: dict[tuple, path_wrap.Wrap] = {}
+
+    def frame(self, fid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(R, o, J (6, n) local-world-aligned, linear rows first) of Pinocchio frame ``fid``."""
+        m = self.model
+        X = pin.updateFramePlacement(m.pin, m.data, fid)
+        J = None
+        if self.jacobians:
+            Jf = pin.getFrameJacobian(m.pin, m.data, fid, pin.LOCAL_WORLD_ALIGNED)
+            Jf = Jf.reshape(6, -1)  # eigenpy gives a (6,) array when nv = 1
+            J = Jf if self.Jc is None else Jf @ self.Jc
+        return X.rotation, X.translation, J
 
     def body(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """(R, o, J (6, n) local-world-aligned, linear rows first) of body ``name``."""
+        """(R, o, J) of body ``name`` (:meth:`frame`)."""
         hit = self._cache.get(name)
         if hit is None:
-            m = self.model
-            fid = m.pin.getFrameId(name)
-            X = pin.updateFramePlacement(m.pin, m.data, fid)
-            J = None
-            if self.jacobians:
-                Jf = pin.getFrameJacobian(m.pin, m.data, fid, pin.LOCAL_WORLD_ALIGNED)
-                Jf = Jf.reshape(6, -1)  # eigenpy gives a (6,) array when nv = 1
-                J = Jf if self.Jc is None else Jf @ self.Jc
-            hit = self._cache[name] = (X.rotation.copy(), X.translation.copy(), J)
-        return hit
-
-    def frame(self, w: WrapObject) -> tuple[np.ndarray, np.ndarray]:
-        """(R, o): the world orientation and origin of wrap object ``w``'s frame."""
-        hit = self._frames.get(id(w))
-        if hit is None:
-            R, o, _ = self.body(w.body)
-            hit = self._frames[id(w)] = (R @ w.pose[:3, :3], o + R @ w.pose[:3, 3])
+            hit = self._cache[name] = self.frame(self.model.pin.getFrameId(name))
         return hit
 
 
-@dataclass
-class _Node:
-    """A point of the current path: world position, its derivative (3, n) or None, the wrap
-    (index) it belongs to, whether it is the wrap's second tangent point and the surface length
-    before it (the second's)."""
+@dataclass(frozen=True)
+class _Packing:
+    """A model's muscle paths packed for :mod:`biomech.muscles.path_packed`: the arrays, the
+    bodies (names, Pinocchio frame ids), the points' locations (P, 3), the moving points
+    (index, point), the coupled coordinates the conditional points test (their values follow
+    q in the kernel's q), the path wraps in order, and the muscles packed."""
+
+    paths: path_packed.Paths
+    bodies: list[str]
+    frames: list[int]
+    locations: np.ndarray
+    moving: list[tuple[int, MovingPoint]]
+    conditions: list[CoordinateRef]
+    wraps: list[PathWrap]
+    muscles: tuple[Muscle, ...]
+
+
+def _packing(model: Model) -> _Packing:
+    """The packing of ``model``'s muscles (cached on the model while its muscles are the same)."""
+    muscles = tuple(_muscles(model))
+    pk = model.__dict__.get("_path_packing")
+    if pk is not None and len(pk.muscles) == len(muscles):
+        if all(a is b for a, b in zip(pk.muscles, muscles, strict=True)):
+            return pk
+    pk = model.__dict__["_path_packing"] = _pack(model, muscles)
+    return pk
+
+
+def _pack(model: Model, muscles: tuple[Muscle, ...]) -> _Packing:
+    bodies = list(dict.fromkeys(b for m in muscles for b in m.path.bodies))
+    body = {name: i for i, name in enumerate(bodies)}
+    nq = model.pin.nq
+    points = [p for m in muscles for p in m.path.points]
+    wraps = [pw for m in muscles for pw in m.path.wraps]
+    conditions: list[CoordinateRef] = []
+    coordinate, ranges = np.full(len(points), -1, np.int64), np.zeros((len(points), 2))
+    for j, p in enumerate(points):
+        if isinstance(p, ConditionalPoint):
+            ref = p.coordinate
+            if ref.function is None:
+                coordinate[j] = ref.index
+            else:
+                coordinate[j] = nq + len(conditions)
+                conditions.append(ref)
+            ranges[j] = p.range
+    kind, size = np.empty(len(wraps), np.int64), np.zeros((len(wraps), 3))
+    start, end = np.empty(len(wraps), np.int64), np.empty(len(wraps), np.int64)
+    for i, pw in enumerate(wraps):
+        w = pw.wrap
+        if w.kind not in path_packed.KINDS or (w.kind == "ellipsoid" and w.dimensions is None):
+            raise PathError(
+                f"{pw.where}: wraps over Wrap{w.kind.capitalize()} {w.name!r}, which biomech "
+                "does not compute (it computes WrapCylinder, WrapSphere and WrapEllipsoid)"
+            )
+        kind[i] = path_packed.KINDS[w.kind]
+        size[i] = (
+            w.dimensions
+            if w.dimensions is not None and kind[i] == path_packed.ELLIPSOID
+            else (w.radius, w.length, 0.0)
+        )
+    at = 0
+    for m in muscles:
+        n = len(m.path.points)
+        for pw in m.path.wraps:
+            lo = pw.start - 1 if pw.start >= 1 else 0
+            hi = pw.end - 1 if pw.end >= 1 else n - 1
+            if not 0 <= lo <= hi < n:
+                raise PathError(
+                    f"{pw.where or m.name}: the wrap's points {pw.start}..{pw.end} must be "
+                    f"point numbers 1 to {n} in order (-1: the first / last point)"
+                )
+            start[at], end[at] = lo, hi
+            at += 1
+    paths = path_packed.Paths(
+        muscle_points=np.cumsum([0] + [len(m.path.points) for m in muscles], dtype=np.int64),
+        muscle_wraps=np.cumsum([0] + [len(m.path.wraps) for m in muscles], dtype=np.int64),
+        point_body=np.array([body[p.body] for p in points], np.int64),
+        point_moving=np.array([isinstance(p, MovingPoint) for p in points], np.bool_),
+        point_coordinate=coordinate,
+        point_range=ranges,
+        wrap_kind=kind,
+        wrap_body=np.array([body[pw.wrap.body] for pw in wraps], np.int64),
+        wrap_pose=np.array([pw.wrap.pose for pw in wraps], np.float64).reshape(-1, 4, 4),
+        wrap_size=size,
+        wrap_axis=np.array([pw.wrap.axis for pw in wraps], np.int64),
+        wrap_sign=np.array([pw.wrap.sign for pw in wraps], np.int64),
+        wrap_method=np.array([path_ellipsoid.METHODS.index(pw.method) for pw in wraps], np.int64),
+        wrap_start=start,
+        wrap_end=end,
+        wrap_active=np.array([pw.wrap.active for pw in wraps], np.bool_),
+    )
+    return _Packing(
+        paths,
+        bodies,
+        [model.pin.getFrameId(name) for name in bodies],
+        np.array([p.location for p in points], np.float64).reshape(-1, 3),
+        [(j, p) for j, p in enumerate(points) if isinstance(p, MovingPoint)],
+        conditions,
+        wraps,
+        muscles,
+    )
+
+
+def _inputs(model: Model, q: ArrayLike, jacobians: bool) -> tuple[_Packing, tuple[np.ndarray, ...]]:
+    """The packing and the kernels' inputs at q: R, o, J (empty without ``jacobians``), the
+    values the conditional points test, the points' positions in their bodies and their
+    derivatives (the moving points' evaluated here)."""
+    pk = _packing(model)
+    q = _q(model, q)
+    n = model.nv if jacobians else 0
+    kin = _Kinematics(model, q, jacobians)
+    nb = len(pk.frames)
+    R, o, J = np.empty((nb, 3, 3)), np.empty((nb, 3)), np.empty((nb if jacobians else 0, 6, n))
+    for b, fid in enumerate(pk.frames):
+        R[b], o[b], Jb = kin.frame(fid)
+        if Jb is not None:
+            J[b] = Jb
+    x = q
+    if pk.conditions:
+        x = np.concatenate((q, [ref.value(q)[0] for ref in pk.conditions]))
+    local = pk.locations
+    dlocal = np.zeros((len(local) if pk.moving else 0, 3, n))
+    if pk.moving:
+        local = local.copy()
+        for j, p in pk.moving:
+            local[j], d = p.local(q, model.nv)
+            if jacobians:
+                dlocal[j] = d
+    return pk, (R, o, J, x, local, dlocal)
+
+
+def _failed(pk: _Packing, w: int, ends: np.ndarray) -> BiomechError:
+    """The error of path wrap w that could not be computed on the segment ``ends`` (its frame):
+    the ellipsoid's own (:class:`~biomech.muscles.path_ellipsoid.EllipsoidError`)."""
+    pw = pk.wraps[w]
+    try:
+        path_ellipsoid.ellipsoid(
+            ends[0], ends[1], pw.wrap.dimensions, pw.wrap.axis, pw.wrap.sign, pw.method
+        )
+    except path_ellipsoid.EllipsoidError as e:
+        return e
+    return PathError(f"{pw.where}: the wrap over {pw.wrap.name!r} could not be computed")
+
+
+def _evaluate(model: Model, q: ArrayLike, jacobians: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(l (m,), dl/dq (m, n)): dl/dq as in the module doc, summed body by body
+    (:func:`biomech.muscles.path_packed.lengths_and_jacobians`)."""
+    pk, args = _inputs(model, q, jacobians)
+    lengths, dl, failed, ends = path_packed.lengths_and_jacobians(pk.paths, *args)
+    if failed >= 0:
+        raise _failed(pk, failed, ends)
+    return lengths, dl
+
+
+@dataclass(frozen=True)
+class _Current:
+    """A muscle's current path at one q: its active points and wrap tangent points in order,
+    at the world positions OpenSim reads (``p`` (k, 3) m) and at their latest (``latest``),
+    their bodies, positions in the bodies (k, 3) m, path points (index in the path's points,
+    -1: a tangent point), wraps (index in the path's wraps, -1: none) and the lengths on the
+    wrap surfaces before them (m)."""
 
     p: np.ndarray
-    body: str
+    latest: np.ndarray
+    body: list[str]
     local: np.ndarray
-    dlocal: np.ndarray | None
-    wrap: int | None = None
-    wrap_length: float = 0.0
-    source: int | None = None  # index of the path point
-    second: bool = False
+    source: np.ndarray
+    wrap: np.ndarray
+    wrap_length: np.ndarray
 
 
-def _node(
-    kin: _Kinematics,
-    body: str,
-    local: np.ndarray,
-    dlocal: np.ndarray | None = None,
-    wrap: int | None = None,
-    wrap_length: float = 0.0,
-    source: int | None = None,
-    second: bool = False,
-) -> _Node:
-    R, o, _ = kin.body(body)
-    return _Node(o + R @ local, body, local, dlocal, wrap, wrap_length, source, second)
+def _current_paths(model: Model, q: ArrayLike) -> list[_Current]:
+    """The current path of every muscle at q (:func:`biomech.muscles.path_packed.path_nodes`)."""
+    pk, (R, o, _, x, local, _) = _inputs(model, q, False)
+    first, p, latest, body, where, source, wrap, wlen, failed, ends = path_packed.path_nodes(
+        pk.paths, R, o, x, local
+    )
+    if failed >= 0:
+        raise _failed(pk, failed, ends)
+    out = []
+    for a, b in zip(first, first[1:], strict=False):
+        names = [pk.bodies[i] for i in body[a:b]]
+        out.append(
+            _Current(p[a:b], latest[a:b], names, where[a:b], source[a:b], wrap[a:b], wlen[a:b])
+        )
+    return out
 
 
 def _norm(v: np.ndarray) -> float:
     return sqrt(float(v @ v))
-
-
-def _length(nodes: list[_Node]) -> float:
-    total = 0.0
-    for a, b in zip(nodes, nodes[1:], strict=False):
-        if a.wrap is not None and a.wrap == b.wrap:
-            total += b.wrap_length
-        else:
-            total += _norm(b.p - a.p)
-    return total
-
-
-class _Seen:
-    """The world positions of a path's tangent points as OpenSim 4.6 reads them: each of its
-    wrap points keeps the position it had the first time the evaluation read it (a cached
-    ``Point::getLocationInGround``, valid for the whole evaluation), while the wrapping of the
-    next segment and the point where the force acts use its latest location in its body."""
-
-    def __init__(self) -> None:
-        self._first: dict[tuple[int, bool], np.ndarray] = {}
-
-    def read(self, nd: _Node) -> _Node:
-        """``nd`` with the world position the evaluation sees (a path point: its own)."""
-        if nd.wrap is None:
-            return nd
-        key = (nd.wrap, nd.second)
-        first = self._first.setdefault(key, nd.p)
-        return nd if first is nd.p else replace(nd, p=first)
-
-    def length(self, nodes: list[_Node]) -> float:
-        """The path length as OpenSim's ``calcLengthAfterPathComputation`` reads it."""
-        return _length([self.read(nd) for nd in nodes])
-
-
-def _wrap_segment(
-    kin: _Kinematics, pw: PathWrap, a: _Node, b: _Node, single: bool
-) -> path_wrap.Wrap:
-    key = (id(pw), single, a.p.tobytes(), b.p.tobytes())
-    hit = kin.wraps.get(key)
-    if hit is None:
-        hit = kin.wraps[key] = _wrap_surface(kin, pw, a, b, single)
-    return hit
-
-
-def _wrap_surface(
-    kin: _Kinematics, pw: PathWrap, a: _Node, b: _Node, single: bool
-) -> path_wrap.Wrap:
-    w = pw.wrap
-    Rw, ow = kin.frame(w)
-    p1, p2 = Rw.T @ (a.p - ow), Rw.T @ (b.p - ow)
-    if w.kind == "cylinder":
-        return path_wrap.cylinder(p1, p2, w.radius, w.length, w.axis, w.sign, adjust=not single)
-    if w.kind == "sphere":
-        return path_wrap.sphere(p1, p2, w.radius, w.axis, w.sign)
-    if w.kind == "ellipsoid" and w.dimensions is not None:
-        return path_ellipsoid.ellipsoid(p1, p2, w.dimensions, w.axis, w.sign, pw.method)
-    raise PathError(
-        f"{pw.where}: wraps over Wrap{w.kind.capitalize()} {w.name!r}, which biomech does not "
-        "compute (it computes WrapCylinder, WrapSphere and WrapEllipsoid)"
-    )
-
-
-def _current_path(kin: _Kinematics, path: Path, q: np.ndarray, n: int) -> list[_Node]:
-    """The nodes of the path at q: its active points and the wrap tangent points (OpenSim's
-    ``GeometryPath::computePath`` and ``applyWrapObjects``), at the world positions OpenSim
-    reads (``_Seen``)."""
-    seen = _Seen()
-    return [seen.read(nd) for nd in _wrap_path(kin, path, q, n, seen)]
-
-
-def _wrap_path(kin: _Kinematics, path: Path, q: np.ndarray, n: int, seen: _Seen) -> list[_Node]:
-    """The nodes of the path at q at their latest positions, ``seen`` the positions read."""
-    active = [p.active(q) for p in path.points]
-    nodes = []
-    for i, (p, on) in enumerate(zip(path.points, active, strict=True)):
-        if on:
-            loc, d = p.local(q, n)
-            nodes.append(_node(kin, p.body, loc, d, source=i))
-    wraps = path.wraps
-    if not wraps:
-        return nodes
-    order = list(range(len(wraps)))
-    result = [0] * len(wraps)
-    last = np.inf
-    npts = len(path.points)
-    for kk in range(1 if len(wraps) < 2 else WRAP_PASSES):
-        for i, wi in enumerate(order):
-            result[i] = 0
-            pw = wraps[wi]
-            nodes = [nd for nd in nodes if nd.wrap != wi]
-            if not pw.wrap.active:
-                continue
-            lo = pw.start - 1 if pw.start >= 1 else 0
-            hi = pw.end - 1 if pw.end >= 1 else npts - 1
-            inside = [j for j in range(lo, hi + 1) if active[j]]
-            if not inside:
-                return nodes
-            srcs = [nd.source for nd in nodes]
-            start, end = srcs.index(inside[0]), srcs.index(inside[-1])
-            best, least = None, np.inf
-            for k in range(start, end):
-                a, b = nodes[k], nodes[k + 1]
-                if a.wrap is not None and a.wrap == b.wrap:
-                    continue
-                code, r1, r2, wlen = _wrap_segment(kin, pw, a, b, len(wraps) == 1)
-                result[i] = code
-                if code == path_wrap.MANDATORY_WRAP:
-                    best = (k + 1, r1, r2, wlen)
-                    break
-                if code == path_wrap.WRAPPED:
-                    Rw, ow = kin.frame(pw.wrap)
-                    pa, pb = seen.read(a).p, seen.read(b).p
-                    change = (
-                        _norm(ow + Rw @ r1 - pa) + wlen + _norm(ow + Rw @ r2 - pb) - _norm(pb - pa)
-                    )
-                    if change < least:
-                        best, least = (k + 1, r1, r2, wlen), change
-            if best is not None:
-                at, r1, r2, wlen = best
-                w = pw.wrap
-                pose = w.pose
-                n1 = _node(kin, w.body, pose[:3, :3] @ r1 + pose[:3, 3], wrap=wi)
-                local2 = pose[:3, :3] @ r2 + pose[:3, 3]
-                n2 = _node(kin, w.body, local2, wrap=wi, wrap_length=wlen, second=True)
-                nodes[at:at] = [n1, n2]
-        length = seen.length(nodes)
-        if abs(length - last) < WRAP_CONVERGENCE:
-            break
-        last = length
-        if kk == 0 and len(wraps) > 1:
-            if result[0] == path_wrap.NO_WRAP and result[1] == path_wrap.INSIDE_RADIUS:
-                order[0], order[1] = 1, 0
-                nodes = [nd for nd in nodes if nd.wrap != 0]
-    return nodes
 
 
 def _muscles(model: Model) -> Sequence[Muscle]:
@@ -463,70 +464,16 @@ def _q(model: Model, q: ArrayLike) -> np.ndarray:
     return configuration(model, q)
 
 
-def _evaluate(model: Model, q: ArrayLike, jacobians: bool) -> tuple[np.ndarray, np.ndarray]:
-    """(l (m,), dl/dq (m, n)): dl/dq as in the module doc, summed body by body: each end of a
-    straight segment between two bodies pulls its body with f = -+e (6-vector (f, R x × f) on
-    the frame Jacobian), and every end adds its own motion e . R dx/dq."""
-    muscles = _muscles(model)
-    q = _q(model, q)
-    n = model.nv
-    kin = _Kinematics(model, q, jacobians)
-    lengths = np.empty(len(muscles))
-    dl = np.zeros((len(muscles), n if jacobians else 0))
-    pulls: dict[str, np.ndarray] = {}  # body -> (m, 6): the muscles' pulls, (f, R x × f)
-    for m, muscle in enumerate(muscles):
-        nodes = _current_path(kin, muscle.path, q, n)
-        lengths[m] = _length(nodes)
-        if not jacobians:
-            continue
-        for a, b in zip(nodes, nodes[1:], strict=False):
-            if a.wrap is not None and a.wrap == b.wrap:
-                continue
-            seg = b.p - a.p
-            norm = _norm(seg)
-            if norm == 0:
-                continue
-            e = seg / norm
-            ex, ey, ez = e.tolist()
-            for nd, s in ((a, -1.0), (b, 1.0)):
-                R = kin.body(nd.body)[0]
-                if a.body != b.body:  # (between points of one body: no pull on it)
-                    x, y, z = (R @ nd.local).tolist()
-                    fx, fy, fz = s * ex, s * ey, s * ez
-                    pull = pulls.get(nd.body)
-                    if pull is None:
-                        pull = pulls[nd.body] = np.zeros((len(muscles), 6))
-                    pull[m] += (fx, fy, fz, y * fz - z * fy, z * fx - x * fz, x * fy - y * fx)
-                if nd.dlocal is not None:
-                    dl[m] += s * (e @ (R @ nd.dlocal))
-    for body, pull in pulls.items():
-        J = kin.body(body)[2]
-        assert J is not None  # (kinematics with jacobians)
-        dl += pull @ J
-    return lengths, dl
-
-
 def path_points(model: Model, q: ArrayLike) -> list[NDArray[np.float64]]:
     """The current path of every muscle at q: its active points and wrap tangent points in
     order, world positions (k, 3) in m (the path on a wrap surface runs between two tangent
     points)."""
-    muscles = _muscles(model)
-    q = _q(model, q)
-    kin = _Kinematics(model, q, False)
-    return [np.array([nd.p for nd in _current_path(kin, m.path, q, model.nv)]) for m in muscles]
+    return [c.p for c in _current_paths(model, q)]
 
 
 def wrapped(model: Model, q: ArrayLike) -> NDArray[np.bool_]:
     """(m,) bool: which muscles wrap over a surface at q."""
-    muscles = _muscles(model)
-    q = _q(model, q)
-    kin = _Kinematics(model, q, False)
-    return np.array(
-        [
-            any(nd.wrap is not None for nd in _current_path(kin, m.path, q, model.nv))
-            for m in muscles
-        ]
-    )
+    return np.array([bool(np.any(c.wrap >= 0)) for c in _current_paths(model, q)])
 
 
 def path_lengths(model: Model, q: ArrayLike) -> NDArray[np.float64]:
@@ -637,24 +584,25 @@ def path_loads(
     end pulled towards the other), and the generalized force (nv,) of the moving points' own
     motion in their bodies (-F e . R dx/dq), which no body force carries."""
     muscles = _muscles(model)
-    q = _q(model, q)
     F = np.asarray(forces, dtype=float)
+    q = _q(model, q)
     kin = _Kinematics(model, q, False)
     loads: list[tuple[str, np.ndarray, np.ndarray]] = []
     own = np.zeros(model.nv)
-    for muscle, f in zip(muscles, F, strict=True):
-        nodes = _current_path(kin, muscle.path, q, model.nv)
-        for a, b in zip(nodes, nodes[1:], strict=False):
-            if a.wrap is not None and a.wrap == b.wrap:
+    for muscle, f, c in zip(muscles, F, _current_paths(model, q), strict=True):
+        for k in range(len(c.p) - 1):
+            if c.wrap[k] >= 0 and c.wrap[k] == c.wrap[k + 1]:
                 continue
-            norm = _norm(b.p - a.p)
+            norm = _norm(c.p[k + 1] - c.p[k])
             if norm == 0:  # coincident points pull nowhere (no length change either)
                 continue
-            e = (b.p - a.p) / norm
-            if a.body != b.body:
-                loads.append((a.body, a.local, f * e))
-                loads.append((b.body, b.local, -f * e))
-            for nd, s in ((a, 1.0), (b, -1.0)):
-                if nd.dlocal is not None:
-                    own += s * f * (e @ (kin.body(nd.body)[0] @ nd.dlocal))
+            e = (c.p[k + 1] - c.p[k]) / norm
+            if c.body[k] != c.body[k + 1]:
+                loads.append((c.body[k], c.local[k], f * e))
+                loads.append((c.body[k + 1], c.local[k + 1], -f * e))
+            for nd, s in ((k, 1.0), (k + 1, -1.0)):
+                point = muscle.path.points[c.source[nd]] if c.source[nd] >= 0 else None
+                if isinstance(point, MovingPoint):
+                    dlocal = point.local(q, model.nv)[1]
+                    own += s * f * (e @ (kin.body(c.body[nd])[0] @ dlocal))
     return loads, own
