@@ -77,18 +77,26 @@ class Paths(NamedTuple):
 
 @njit(cache=True)
 def _surface(paths, w, p1, p2, single):  # type: ignore[no-untyped-def]
-    """(code, r1, r2, length) of path wrap ``w`` on the segment p1-p2 (wrap frame)."""
+    """(code, r1, r2, length) of path wrap ``w`` on the segment p1-p2 (wrap frame); a
+    cylinder's tangent points slide until the helix is tangent on a path of several wraps."""
     kind = paths.wrap_kind[w]
     size = paths.wrap_size[w]
     axis, sign = paths.wrap_axis[w], paths.wrap_sign[w]
+    if kind == CYLINDER:
+        return path_wrap.cylinder_kernel(p1, p2, size[0], size[1], axis, sign, not single)
+    if kind == SPHERE:
+        return path_wrap.sphere_kernel(p1, p2, size[0], axis, sign)
+    return _ellipsoid(paths, w, p1, p2)
+
+
+@njit(cache=True)
+def _ellipsoid(paths, w, p1, p2):  # type: ignore[no-untyped-def]
+    """(code, r1, r2, length) of ellipsoid path wrap ``w`` on the segment p1-p2."""
+    size = paths.wrap_size[w]
+    axis, sign = paths.wrap_axis[w], paths.wrap_sign[w]
     with objmode(code="int64", r1="float64[:]", r2="float64[:]", length="float64"):
-        if kind == CYLINDER:
-            out = path_wrap.cylinder(p1, p2, size[0], size[1], axis, sign, adjust=not single)
-        elif kind == SPHERE:
-            out = path_wrap.sphere(p1, p2, size[0], axis, sign)
-        else:
-            method = path_ellipsoid.METHODS[paths.wrap_method[w]]
-            out = path_ellipsoid.ellipsoid(p1, p2, size, axis, sign, method)
+        method = path_ellipsoid.METHODS[paths.wrap_method[w]]
+        out = path_ellipsoid.ellipsoid(p1, p2, size, axis, sign, method)
         code, length = int(out[0]), float(out[3])
         r1 = np.zeros(3) if out[1] is None else np.asarray(out[1], dtype=np.float64)
         r2 = np.zeros(3) if out[2] is None else np.asarray(out[2], dtype=np.float64)
