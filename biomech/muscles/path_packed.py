@@ -75,7 +75,7 @@ class Paths(NamedTuple):
     wrap_active: np.ndarray
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _surface(paths, w, p1, p2, single):  # type: ignore[no-untyped-def]
     """(code, r1, r2, length) of path wrap ``w`` on the segment p1-p2 (wrap frame); a
     cylinder's tangent points slide until the helix is tangent on a path of several wraps."""
@@ -103,207 +103,272 @@ def _ellipsoid(paths, w, p1, p2):  # type: ignore[no-untyped-def]
     return code, r1, r2, length
 
 
+# The nodes of a current path, row k of two arrays (numba passes a few arrays to a function
+# far faster than a tuple of many): float columns ``_P`` (3, the latest world position),
+# ``_R`` (3, the world position read, once ``_KNOWN``: :func:`_read`), ``_L`` (3, the position
+# in the body), ``_WL`` (the length on the wrap surface before the node, the second tangent
+# point's); int columns ``_BODY``, ``_SOURCE`` (the path point: index in the muscle's points,
+# -1: a tangent point), ``_WRAP`` (index in the muscle's wraps, -1: none), ``_SECOND`` (the
+# wrap's second tangent point), ``_KNOWN``. ``seen`` (wraps, 2, 4): where each tangent point
+# was first read, [3] = 1 once it was.
+_P, _R, _L, _WL, _NF = 0, 3, 6, 9, 10
+_BODY, _SOURCE, _WRAP, _SECOND, _KNOWN, _NI = 0, 1, 2, 3, 4, 5
+# The wraps met so far in a path's evaluation (a wrap is a function of its segment's ends, and
+# the passes meet the same segments again): float columns ``_ENDS`` (6, world), ``_R1``,
+# ``_R2`` (3 each, the tangent points), ``_LEN``; int columns: the muscle's wrap, the code.
+_ENDS, _R1, _R2, _LEN, _NM = 0, 6, 9, 12, 13
+
+
+class _Work(NamedTuple):
+    """The working arrays of one path evaluation, sized for the largest path of the model:
+    the nodes (float, int), ``seen``, which points are ``active``, the wrap surfaces' frames
+    (R, o), the wraps met (float, int), the wraps' ``order`` and last ``result`` codes, and
+    ``ends`` (2, 3): a segment's ends in a wrap frame."""
+
+    nf: np.ndarray
+    ni: np.ndarray
+    seen: np.ndarray
+    active: np.ndarray
+    frames_R: np.ndarray
+    frames_o: np.ndarray
+    memo_f: np.ndarray
+    memo_i: np.ndarray
+    order: np.ndarray
+    result: np.ndarray
+    ends: np.ndarray
+
+
 @njit(cache=True)
-def _to_world(R, o, x):  # type: ignore[no-untyped-def]
-    """o + R x."""
-    out = np.empty(3)
+def _passes(nw):  # type: ignore[no-untyped-def]
+    """The most passes over a path's ``nw`` wraps."""
+    return 1 if nw < 2 else WRAP_PASSES
+
+
+@njit(cache=True)
+def _work(paths):  # type: ignore[no-untyped-def]
+    """The working arrays for the paths' largest path."""
+    cap = nw_max = npts_max = memo = 1
+    for m in range(paths.muscle_points.shape[0] - 1):
+        npts = paths.muscle_points[m + 1] - paths.muscle_points[m]
+        nw = paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
+        cap, nw_max = max(cap, npts + 2 * nw), max(nw_max, nw)
+        npts_max = max(npts_max, npts)
+        memo = max(memo, _passes(nw) * nw * (npts + 2 * nw))
+    return _Work(
+        np.zeros((cap, _NF)),
+        np.zeros((cap, _NI), np.int64),
+        np.zeros((nw_max, 2, 4)),
+        np.zeros(npts_max, np.bool_),
+        np.zeros((nw_max, 3, 3)),
+        np.zeros((nw_max, 3)),
+        np.zeros((memo, _NM)),
+        np.zeros((memo, 2), np.int64),
+        np.zeros(nw_max, np.int64),
+        np.zeros(nw_max, np.int64),
+        np.zeros((2, 3)),
+    )
+
+
+@njit(cache=True, inline="always")
+def _place(out, k, c, R, o, b, x, j, cx):  # type: ignore[no-untyped-def]
+    """out[k, c:c+3] = o[b] + R[b] x[j, cx:cx+3] (R[b] 3 x 3)."""
+    x0, x1, x2 = x[j, cx], x[j, cx + 1], x[j, cx + 2]
     for i in range(3):
-        out[i] = o[i] + (R[i, 0] * x[0] + R[i, 1] * x[1] + R[i, 2] * x[2])
-    return out
+        out[k, c + i] = o[b, i] + (R[b, i, 0] * x0 + R[b, i, 1] * x1 + R[b, i, 2] * x2)
 
 
-@njit(cache=True)
-def _distance(a, b):  # type: ignore[no-untyped-def]
-    """|b - a|."""
-    x, y, z = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+@njit(cache=True, inline="always")
+def _distance(nf, i, j):  # type: ignore[no-untyped-def]
+    """The distance between the positions read of nodes i and j."""
+    x = nf[j, _R] - nf[i, _R]
+    y = nf[j, _R + 1] - nf[i, _R + 1]
+    z = nf[j, _R + 2] - nf[i, _R + 2]
     return np.sqrt(x * x + y * y + z * z)
 
 
-class _Nodes(NamedTuple):
-    """A path's current points (``count`` of them): latest world position, the world position
-    read (``_read``), body, position in the body, the path point (index in the muscle's points,
-    -1: a tangent point), the wrap (index in the muscle's wraps, -1: none), whether it is the
-    wrap's second tangent point, and the length on the wrap surface before it (the second's)."""
-
-    p: np.ndarray
-    body: np.ndarray
-    local: np.ndarray
-    source: np.ndarray
-    wrap: np.ndarray
-    second: np.ndarray
-    wrap_length: np.ndarray
-    seen: np.ndarray
-    seen_p: np.ndarray
+@njit(cache=True, inline="always")
+def _gap(R, o, r, nf, k):  # type: ignore[no-untyped-def]
+    """|o + R r - (node k's position read)|."""
+    x = (o[0] + (R[0, 0] * r[0] + R[0, 1] * r[1] + R[0, 2] * r[2])) - nf[k, _R]
+    y = (o[1] + (R[1, 0] * r[0] + R[1, 1] * r[1] + R[1, 2] * r[2])) - nf[k, _R + 1]
+    z = (o[2] + (R[2, 0] * r[0] + R[2, 1] * r[1] + R[2, 2] * r[2])) - nf[k, _R + 2]
+    return np.sqrt(x * x + y * y + z * z)
 
 
-@njit(cache=True)
-def _read(nodes, k):  # type: ignore[no-untyped-def]
-    """The world position of node k as OpenSim 4.6 reads it: a tangent point keeps the position
-    it had the first time the evaluation read it (a cached ``Point::getLocationInGround``,
-    valid for the whole evaluation), while the wrapping of the next segment and the point where
-    the force acts use its latest location in its body; a path point: its own."""
-    w = nodes.wrap[k]
-    if w < 0:
-        return nodes.p[k]
-    s = nodes.second[k]
-    if not nodes.seen[w, s]:
-        nodes.seen[w, s] = True
-        nodes.seen_p[w, s] = nodes.p[k]
-    return nodes.seen_p[w, s]
+@njit(cache=True, inline="always")
+def _read(nf, ni, seen, k):  # type: ignore[no-untyped-def]
+    """Node k's world position as OpenSim 4.6 reads it, into its ``_R`` columns: a tangent
+    point keeps the position it had the first time the evaluation read it (a cached
+    ``Point::getLocationInGround``, valid for the whole evaluation), while the wrapping of the
+    next segment and the point where the force acts use its latest location in its body; a
+    path point: its own."""
+    if ni[k, _KNOWN]:
+        return
+    w, s = ni[k, _WRAP], ni[k, _SECOND]
+    if seen[w, s, 3] == 0.0:
+        seen[w, s, 3] = 1.0
+        for i in range(3):
+            seen[w, s, i] = nf[k, _P + i]
+    for i in range(3):
+        nf[k, _R + i] = seen[w, s, i]
+    ni[k, _KNOWN] = 1
 
 
-@njit(cache=True)
-def _seen_length(nodes, count):  # type: ignore[no-untyped-def]
+@njit(cache=True, inline="always")
+def _seen_length(nf, ni, seen, count):  # type: ignore[no-untyped-def]
     """The path length as OpenSim's ``calcLengthAfterPathComputation`` reads it: the straight
     segments between the positions read and the paths on the wrap surfaces."""
     total = 0.0
     for k in range(count - 1):
-        a = _read(nodes, k)
-        b = _read(nodes, k + 1)
-        if nodes.wrap[k] >= 0 and nodes.wrap[k] == nodes.wrap[k + 1]:
-            total += nodes.wrap_length[k + 1]
+        _read(nf, ni, seen, k)
+        _read(nf, ni, seen, k + 1)
+        if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
+            total += nf[k + 1, _WL]
         else:
-            total += _distance(a, b)
+            total += _distance(nf, k, k + 1)
     return total
 
 
-@njit(cache=True)
-def _set(nodes, k, p, body, local, source, wrap, second, wrap_length):  # type: ignore[no-untyped-def]
-    """Node k's fields."""
-    nodes.p[k] = p
-    nodes.body[k] = body
-    nodes.local[k] = local
-    nodes.source[k] = source
-    nodes.wrap[k] = wrap
-    nodes.second[k] = second
-    nodes.wrap_length[k] = wrap_length
+@njit(cache=True, inline="always")
+def _move(nf, ni, j, k):  # type: ignore[no-untyped-def]
+    """Node j = node k."""
+    for c in range(_NF):
+        nf[j, c] = nf[k, c]
+    for c in range(_NI):
+        ni[j, c] = ni[k, c]
 
 
 @njit(cache=True)
-def _drop(nodes, count, w):  # type: ignore[no-untyped-def]
+def _drop(nf, ni, count, w):  # type: ignore[no-untyped-def]
     """Remove wrap w's tangent points; the new count."""
     j = 0
     for k in range(count):
-        if nodes.wrap[k] != w:
+        if ni[k, _WRAP] != w:
             if j != k:
-                nodes.p[j] = nodes.p[k]
-                nodes.body[j] = nodes.body[k]
-                nodes.local[j] = nodes.local[k]
-                nodes.source[j] = nodes.source[k]
-                nodes.wrap[j] = nodes.wrap[k]
-                nodes.second[j] = nodes.second[k]
-                nodes.wrap_length[j] = nodes.wrap_length[k]
+                _move(nf, ni, j, k)
             j += 1
     return j
 
 
 @njit(cache=True)
-def _insert_tangents(nodes, count, at, body, local1, p1, local2, p2, w, length):  # type: ignore[no-untyped-def]
-    """Insert wrap w's two tangent points before node ``at``; the new count."""
+def _insert_tangents(nf, ni, count, at, paths, w, wi, r1, r2, length, R, o):  # type: ignore[no-untyped-def]
+    """Insert the tangent points r1, r2 (wrap frame) of path wrap w (the muscle's wrap wi)
+    before node ``at``; the new count."""
     for k in range(count - 1, at - 1, -1):
-        nodes.p[k + 2] = nodes.p[k]
-        nodes.body[k + 2] = nodes.body[k]
-        nodes.local[k + 2] = nodes.local[k]
-        nodes.source[k + 2] = nodes.source[k]
-        nodes.wrap[k + 2] = nodes.wrap[k]
-        nodes.second[k + 2] = nodes.second[k]
-        nodes.wrap_length[k + 2] = nodes.wrap_length[k]
-    _set(nodes, at, p1, body, local1, -1, w, 0, 0.0)
-    _set(nodes, at + 1, p2, body, local2, -1, w, 1, length)
+        _move(nf, ni, k + 2, k)
+    b = paths.wrap_body[w]
+    pose = paths.wrap_pose[w]
+    for j in range(2):
+        k = at + j
+        r = r1 if j == 0 else r2
+        for i in range(3):
+            nf[k, _L + i] = pose[i, 0] * r[0] + pose[i, 1] * r[1] + pose[i, 2] * r[2] + pose[i, 3]
+        _place(nf, k, _P, R, o, b, nf, k, _L)
+        nf[k, _WL] = 0.0 if j == 0 else length
+        ni[k, _BODY], ni[k, _SOURCE], ni[k, _WRAP] = b, -1, wi
+        ni[k, _SECOND], ni[k, _KNOWN] = j, 0
     return count + 2
 
 
 @njit(cache=True)
-def _wrap_frame(paths, w, R, o):  # type: ignore[no-untyped-def]
-    """(Rw, ow): the world orientation and origin of path wrap w's surface frame."""
+def _wrap_frame(frames_R, frames_o, i, paths, w, R, o):  # type: ignore[no-untyped-def]
+    """The world orientation and origin of path wrap w's surface frame into frame i."""
     b = paths.wrap_body[w]
     pose = paths.wrap_pose[w]
-    Rw = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            Rw[i, j] = R[b, i, 0] * pose[0, j] + R[b, i, 1] * pose[1, j] + R[b, i, 2] * pose[2, j]
-    return Rw, _to_world(R[b], o[b], pose[:3, 3])
+    for r in range(3):
+        for c in range(3):
+            frames_R[i, r, c] = (
+                R[b, r, 0] * pose[0, c] + R[b, r, 1] * pose[1, c] + R[b, r, 2] * pose[2, c]
+            )
+        frames_o[i, r] = o[b, r] + (
+            R[b, r, 0] * pose[0, 3] + R[b, r, 1] * pose[1, 3] + R[b, r, 2] * pose[2, 3]
+        )
 
 
-@njit(cache=True)
-def _in_frame(Rw, ow, p):  # type: ignore[no-untyped-def]
-    """Rw^T (p - ow)."""
-    d = p - ow
-    out = np.empty(3)
+@njit(cache=True, inline="always")
+def _in_frame(out, Rw, ow, nf, k):  # type: ignore[no-untyped-def]
+    """out = Rw^T (node k's latest position - ow)."""
+    d0, d1, d2 = nf[k, _P] - ow[0], nf[k, _P + 1] - ow[1], nf[k, _P + 2] - ow[2]
     for j in range(3):
-        out[j] = Rw[0, j] * d[0] + Rw[1, j] * d[1] + Rw[2, j] * d[2]
-    return out
+        out[j] = Rw[0, j] * d0 + Rw[1, j] * d1 + Rw[2, j] * d2
+
+
+@njit(cache=True, inline="always")
+def _met(memo_f, memo_i, memos, wi, nf, k):  # type: ignore[no-untyped-def]
+    """The row of the wraps met of the muscle's wrap wi on the segment from node k to k + 1
+    (their latest positions, exactly), or -1."""
+    for h in range(memos):
+        if memo_i[h, 0] != wi:
+            continue
+        same = True
+        for i in range(3):
+            if memo_f[h, i] != nf[k, _P + i] or memo_f[h, 3 + i] != nf[k + 1, _P + i]:
+                same = False
+                break
+        if same:
+            return h
+    return -1
 
 
 @njit(cache=True)
-def _same(ends, a, b):  # type: ignore[no-untyped-def]
-    """Whether ends (2, 3) are a and b exactly."""
-    for i in range(3):
-        if ends[0, i] != a[i] or ends[1, i] != b[i]:
-            return False
-    return True
-
-
-@njit(cache=True)
-def _path(paths, m, R, o, q, local):  # type: ignore[no-untyped-def]
-    """The current path of muscle m (OpenSim's ``GeometryPath::computePath`` and
-    ``applyWrapObjects``): (nodes, count, failed path wrap or -1, its segment's ends (2, 3))."""
+def _path(work, paths, m, R, o, q, local):  # type: ignore[no-untyped-def]
+    """The current path of muscle m into ``work`` (OpenSim's ``GeometryPath::computePath`` and
+    ``applyWrapObjects``): (node count, the path wrap whose surface failed or -1; then
+    ``work.ends`` holds its segment's ends in its frame)."""
+    nf, ni, active = work.nf, work.ni, work.active
     p0, npts = paths.muscle_points[m], paths.muscle_points[m + 1] - paths.muscle_points[m]
-    w0, nw = paths.muscle_wraps[m], paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
-    cap = npts + 2 * nw
-    nodes = _Nodes(
-        np.empty((cap, 3)),
-        np.empty(cap, np.int64),
-        np.empty((cap, 3)),
-        np.empty(cap, np.int64),
-        np.empty(cap, np.int64),
-        np.empty(cap, np.int64),
-        np.empty(cap),
-        np.zeros((max(nw, 1), 2), np.bool_),
-        np.empty((max(nw, 1), 2, 3)),
+    nw = paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
+    point_coordinate, point_range, point_body = (
+        paths.point_coordinate,
+        paths.point_range,
+        paths.point_body,
     )
-    ends = np.zeros((2, 3))
-    active = np.empty(npts, np.bool_)
     count = 0
     for i in range(npts):
         j = p0 + i
-        c = paths.point_coordinate[j]
+        c = point_coordinate[j]
         if c < 0:
             active[i] = True
         else:
             x = q[c]
-            lo, hi = paths.point_range[j, 0], paths.point_range[j, 1]
+            lo, hi = point_range[j, 0], point_range[j, 1]
             active[i] = lo - CONDITIONAL_TOLERANCE <= x <= hi + CONDITIONAL_TOLERANCE
         if active[i]:
-            b = paths.point_body[j]
-            _set(nodes, count, _to_world(R[b], o[b], local[j]), b, local[j], i, -1, 0, 0.0)
+            b = point_body[j]
+            _place(nf, count, _P, R, o, b, local, j, 0)
+            for d in range(3):
+                nf[count, _R + d] = nf[count, _P + d]
+                nf[count, _L + d] = local[j, d]
+            nf[count, _WL] = 0.0
+            ni[count, _BODY], ni[count, _SOURCE], ni[count, _WRAP] = b, i, -1
+            ni[count, _SECOND], ni[count, _KNOWN] = 0, 1
             count += 1
     if nw == 0:
-        return nodes, count, -1, ends
+        return count, -1
+    return _wrap_path(work, paths, m, R, o, count)
+
+
+@njit(cache=True)
+def _wrap_path(work, paths, m, R, o, count):  # type: ignore[no-untyped-def]
+    """The passes over muscle m's wraps (:func:`_path`) from its ``count`` active points."""
+    nf, ni, seen, active = work.nf, work.ni, work.seen, work.active
+    memo_f, memo_i, ends = work.memo_f, work.memo_i, work.ends
+    order, result = work.order, work.result
+    w0, nw = paths.muscle_wraps[m], paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
     single = nw == 1
-    frames_R = np.empty((nw, 3, 3))
-    frames_o = np.empty((nw, 3))
     for i in range(nw):
-        frames_R[i], frames_o[i] = _wrap_frame(paths, w0 + i, R, o)
-    # the wraps met so far: (path wrap, ends) -> (code, r1, r2, length); a wrap is a function
-    # of its segment's ends, and the passes meet the same segments again
-    passes = 1 if nw < 2 else WRAP_PASSES
-    size = passes * nw * cap
-    memo_w = np.empty(size, np.int64)
-    memo_ends = np.empty((size, 2, 3))
-    memo_code = np.empty(size, np.int64)
-    memo_r = np.empty((size, 2, 3))
-    memo_len = np.empty(size)
+        _wrap_frame(work.frames_R, work.frames_o, i, paths, w0 + i, R, o)
+        seen[i, 0, 3] = seen[i, 1, 3] = 0.0
+        order[i] = i
+        result[i] = NO_WRAP
     memos = 0
-    order = np.arange(nw)
-    result = np.zeros(nw, np.int64)
     last = np.inf
-    for kk in range(passes):
+    for kk in range(_passes(nw)):
         for i in range(nw):
             wi = order[i]
             w = w0 + wi
             result[i] = NO_WRAP
-            count = _drop(nodes, count, wi)
+            count = _drop(nf, ni, count, wi)
             if not paths.wrap_active[w]:
                 continue
             first = final = -1
@@ -313,81 +378,70 @@ def _path(paths, m, R, o, q, local):  # type: ignore[no-untyped-def]
                         first = j
                     final = j
             if first < 0:
-                return nodes, count, -1, ends
+                return count, -1
             start = end = 0
             for k in range(count):
-                if nodes.source[k] == first:
+                if ni[k, _SOURCE] == first:
                     start = k
                     break
             for k in range(count):
-                if nodes.source[k] == final:
+                if ni[k, _SOURCE] == final:
                     end = k
                     break
-            Rw, ow = frames_R[wi], frames_o[wi]
+            Rw, ow = work.frames_R[wi], work.frames_o[wi]
             best, least = -1, np.inf
-            best_r1, best_r2, best_len = np.zeros(3), np.zeros(3), 0.0
+            best_r1, best_r2, best_len = ends[0], ends[1], 0.0
             for k in range(start, end):
-                if nodes.wrap[k] >= 0 and nodes.wrap[k] == nodes.wrap[k + 1]:
+                if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
                     continue
-                pa, pb = nodes.p[k], nodes.p[k + 1]
-                hit = -1
-                for h in range(memos):
-                    if memo_w[h] == wi and _same(memo_ends[h], pa, pb):
-                        hit = h
-                        break
+                hit = _met(memo_f, memo_i, memos, wi, nf, k)
                 if hit >= 0:
-                    code, r1, r2, wlen = (
-                        memo_code[hit],
-                        memo_r[hit, 0],
-                        memo_r[hit, 1],
-                        memo_len[hit],
-                    )
+                    code, wlen = memo_i[hit, 1], memo_f[hit, _LEN]
+                    r1, r2 = memo_f[hit, _R1 : _R1 + 3], memo_f[hit, _R2 : _R2 + 3]
                 else:
-                    code, r1, r2, wlen = _surface(
-                        paths, w, _in_frame(Rw, ow, pa), _in_frame(Rw, ow, pb), single
-                    )
+                    _in_frame(ends[0], Rw, ow, nf, k)
+                    _in_frame(ends[1], Rw, ow, nf, k + 1)
+                    code, r1, r2, wlen = _surface(paths, w, ends[0], ends[1], single)
                     if code < 0:
-                        ends[0], ends[1] = _in_frame(Rw, ow, pa), _in_frame(Rw, ow, pb)
-                        return nodes, count, w, ends
-                    if memos < size:
-                        memo_w[memos], memo_code[memos], memo_len[memos] = wi, code, wlen
-                        memo_ends[memos, 0], memo_ends[memos, 1] = pa, pb
-                        memo_r[memos, 0], memo_r[memos, 1] = r1, r2
+                        return count, w
+                    if memos < memo_i.shape[0]:
+                        memo_i[memos, 0], memo_i[memos, 1] = wi, code
+                        for d in range(3):
+                            memo_f[memos, d] = nf[k, _P + d]
+                            memo_f[memos, 3 + d] = nf[k + 1, _P + d]
+                            memo_f[memos, _R1 + d] = r1[d]
+                            memo_f[memos, _R2 + d] = r2[d]
+                        memo_f[memos, _LEN] = wlen
                         memos += 1
                 result[i] = code
                 if code == MANDATORY_WRAP:
                     best, best_r1, best_r2, best_len = k + 1, r1, r2, wlen
                     break
                 if code == WRAPPED:
-                    ra, rb = _read(nodes, k), _read(nodes, k + 1)
+                    _read(nf, ni, seen, k)
+                    _read(nf, ni, seen, k + 1)
                     change = (
-                        _distance(ra, _to_world(Rw, ow, r1))
+                        _gap(Rw, ow, r1, nf, k)
                         + wlen
-                        + _distance(rb, _to_world(Rw, ow, r2))
-                        - _distance(ra, rb)
+                        + _gap(Rw, ow, r2, nf, k + 1)
+                        - _distance(nf, k, k + 1)
                     )
                     if change < least:
                         best, least = k + 1, change
                         best_r1, best_r2, best_len = r1, r2, wlen
             if best >= 0:
-                b = paths.wrap_body[w]
-                pose = paths.wrap_pose[w]
-                local1 = _to_world(pose[:3, :3], pose[:3, 3], best_r1)
-                local2 = _to_world(pose[:3, :3], pose[:3, 3], best_r2)
-                p1 = _to_world(R[b], o[b], local1)
-                p2 = _to_world(R[b], o[b], local2)
                 count = _insert_tangents(
-                    nodes, count, best, b, local1, p1, local2, p2, wi, best_len
+                    nf, ni, count, best, paths, w, wi, best_r1, best_r2, best_len, R, o
                 )
-        length = _seen_length(nodes, count)
+        length = _seen_length(nf, ni, seen, count)
         if abs(length - last) < WRAP_CONVERGENCE:
             break
         last = length
         if kk == 0 and nw > 1:
             if result[0] == NO_WRAP and result[1] == INSIDE_RADIUS:
                 order[0], order[1] = 1, 0
-                count = _drop(nodes, count, 0)
-    return nodes, count, -1, ends
+                count = _drop(nf, ni, count, 0)
+    return count, -1
 
 
 @njit(cache=True)
@@ -396,11 +450,12 @@ def lengths_and_jacobians(paths, R, o, J, q, local, dlocal):  # type: ignore[no-
     3), origins o (nb, 3) m and frame Jacobians J (nb, 6, n) (local-world-aligned, linear rows
     first, in the independent coordinates; an empty (0, 6, 0) array: no dl/dq, (m, 0)), q the
     values the conditional points test (``Paths.point_coordinate``), the points' positions in
-    their bodies ``local`` (P, 3) m and their derivatives ``dlocal`` (P, 3, n). dl/dq is summed
-    body by body: each end of a straight segment between two bodies pulls its body with
-    f = -+e (6-vector (f, R x × f) on the frame Jacobian), and every end adds its own motion
-    e . R dx/dq. ``failed``: -1, or the path wrap whose surface could not be computed (an
-    ellipsoid's ``NOT_CONVERGED``), ``ends`` (2, 3) its segment's ends in its frame."""
+    their bodies ``local`` (P, 3) m and their derivatives ``dlocal`` (P, 3, n) (read for the
+    moving points only). dl/dq is summed body by body: each end of a straight segment between
+    two bodies pulls its body with f = -+e (6-vector (f, R x × f) on the frame Jacobian), and
+    every end adds its own motion e . R dx/dq. ``failed``: -1, or the path wrap whose surface
+    could not be computed (an ellipsoid's ``NOT_CONVERGED``), ``ends`` (2, 3) its segment's
+    ends in its frame."""
     m = paths.muscle_points.shape[0] - 1
     nb = R.shape[0]
     jacobians = J.shape[0] > 0
@@ -409,49 +464,53 @@ def lengths_and_jacobians(paths, R, o, J, q, local, dlocal):  # type: ignore[no-
     dl = np.zeros((m, n))
     pull = np.zeros((nb, 6))
     pulled = np.zeros(nb, np.bool_)
+    work = _work(paths)
+    nf, ni, seen = work.nf, work.ni, work.seen
+    point_moving = paths.point_moving
     for k in range(m):
-        nodes, count, failed, ends = _path(paths, k, R, o, q, local)
+        count, failed = _path(work, paths, k, R, o, q, local)
         if failed >= 0:
-            return lengths, dl, failed, ends
-        lengths[k] = _seen_length(nodes, count)
+            return lengths, dl, failed, work.ends
+        lengths[k] = _seen_length(nf, ni, seen, count)
         if not jacobians:
             continue
         pull[:] = 0.0
         pulled[:] = False
         p0 = paths.muscle_points[k]
         for s in range(count - 1):
-            if nodes.wrap[s] >= 0 and nodes.wrap[s] == nodes.wrap[s + 1]:
+            if ni[s, _WRAP] >= 0 and ni[s, _WRAP] == ni[s + 1, _WRAP]:
                 continue
-            pa, pb = _read(nodes, s), _read(nodes, s + 1)
-            norm = _distance(pa, pb)
+            norm = _distance(nf, s, s + 1)
             if norm == 0:
                 continue
-            e = (pb - pa) / norm
-            same = nodes.body[s] == nodes.body[s + 1]  # (between points of one body: no pull)
+            ex = (nf[s + 1, _R] - nf[s, _R]) / norm
+            ey = (nf[s + 1, _R + 1] - nf[s, _R + 1]) / norm
+            ez = (nf[s + 1, _R + 2] - nf[s, _R + 2]) / norm
+            same = ni[s, _BODY] == ni[s + 1, _BODY]  # (between points of one body: no pull)
             for end in range(2):
                 nd, sign = s + end, 2.0 * end - 1.0
-                b = nodes.body[nd]
-                Rb = R[b]
+                b = ni[nd, _BODY]
                 if not same:
-                    xl = nodes.local[nd]
-                    x = Rb[:, 0] * xl[0] + Rb[:, 1] * xl[1] + Rb[:, 2] * xl[2]
-                    fx, fy, fz = sign * e[0], sign * e[1], sign * e[2]
+                    x0, x1, x2 = nf[nd, _L], nf[nd, _L + 1], nf[nd, _L + 2]
+                    x = R[b, 0, 0] * x0 + R[b, 0, 1] * x1 + R[b, 0, 2] * x2
+                    y = R[b, 1, 0] * x0 + R[b, 1, 1] * x1 + R[b, 1, 2] * x2
+                    z = R[b, 2, 0] * x0 + R[b, 2, 1] * x1 + R[b, 2, 2] * x2
+                    fx, fy, fz = sign * ex, sign * ey, sign * ez
                     pull[b, 0] += fx
                     pull[b, 1] += fy
                     pull[b, 2] += fz
-                    pull[b, 3] += x[1] * fz - x[2] * fy
-                    pull[b, 4] += x[2] * fx - x[0] * fz
-                    pull[b, 5] += x[0] * fy - x[1] * fx
+                    pull[b, 3] += y * fz - z * fy
+                    pull[b, 4] += z * fx - x * fz
+                    pull[b, 5] += x * fy - y * fx
                     pulled[b] = True
-                src = nodes.source[nd]
-                if src >= 0 and paths.point_moving[p0 + src]:
-                    d = dlocal[p0 + src]
+                src = ni[nd, _SOURCE]
+                if src >= 0 and point_moving[p0 + src]:
+                    j = p0 + src
                     for c in range(n):
-                        acc = 0.0
-                        for i in range(3):
-                            acc += e[i] * (
-                                Rb[i, 0] * d[0, c] + Rb[i, 1] * d[1, c] + Rb[i, 2] * d[2, c]
-                            )
+                        d0, d1, d2 = dlocal[j, 0, c], dlocal[j, 1, c], dlocal[j, 2, c]
+                        acc = ex * (R[b, 0, 0] * d0 + R[b, 0, 1] * d1 + R[b, 0, 2] * d2)
+                        acc += ey * (R[b, 1, 0] * d0 + R[b, 1, 1] * d1 + R[b, 1, 2] * d2)
+                        acc += ez * (R[b, 2, 0] * d0 + R[b, 2, 1] * d1 + R[b, 2, 2] * d2)
                         dl[k, c] += sign * acc
         for b in range(nb):
             if pulled[b]:
@@ -460,7 +519,7 @@ def lengths_and_jacobians(paths, R, o, J, q, local, dlocal):  # type: ignore[no-
                     for r in range(6):
                         acc += pull[b, r] * J[b, r, c]
                     dl[k, c] += acc
-    return lengths, dl, -1, np.zeros((2, 3))
+    return lengths, dl, -1, work.ends
 
 
 @njit(cache=True)
@@ -472,31 +531,33 @@ def path_nodes(paths, R, o, q, local):  # type: ignore[no-untyped-def]
     muscle's wraps; -1: none) (N,), length on the wrap surface before the node (N,) m, failed,
     ends) (``failed``, ``ends`` as :func:`lengths_and_jacobians`')."""
     m = paths.muscle_points.shape[0] - 1
-    cap = 0
-    for k in range(m):
-        cap += paths.muscle_points[k + 1] - paths.muscle_points[k]
-        cap += 2 * (paths.muscle_wraps[k + 1] - paths.muscle_wraps[k])
+    cap = paths.muscle_points[m] + 2 * paths.muscle_wraps[m]
     first = np.zeros(m + 1, np.int64)
-    seen = np.empty((cap, 3))
-    latest = np.empty((cap, 3))
-    body = np.empty(cap, np.int64)
-    where = np.empty((cap, 3))
-    source = np.empty(cap, np.int64)
-    wrap = np.empty(cap, np.int64)
-    wrap_length = np.empty(cap)
-    at = 0
+    nodes_f = np.empty((cap, _NF))
+    nodes_i = np.empty((cap, _NI), np.int64)
+    work = _work(paths)
+    nf, ni, seen = work.nf, work.ni, work.seen
+    at, failed = 0, -1
     for k in range(m):
-        nodes, count, failed, ends = _path(paths, k, R, o, q, local)
+        count, failed = _path(work, paths, k, R, o, q, local)
         if failed >= 0:
-            return first, seen, latest, body, where, source, wrap, wrap_length, failed, ends
+            break
         for j in range(count):
-            seen[at + j] = _read(nodes, j)
-            latest[at + j] = nodes.p[j]
-            body[at + j] = nodes.body[j]
-            where[at + j] = nodes.local[j]
-            source[at + j] = nodes.source[j]
-            wrap[at + j] = nodes.wrap[j]
-            wrap_length[at + j] = nodes.wrap_length[j]
+            _read(nf, ni, seen, j)
+        nodes_f[at : at + count] = nf[:count]
+        nodes_i[at : at + count] = ni[:count]
         at += count
         first[k + 1] = at
-    return first, seen, latest, body, where, source, wrap, wrap_length, -1, np.zeros((2, 3))
+    nodes_f, nodes_i = nodes_f[:at], nodes_i[:at]
+    return (
+        first,
+        nodes_f[:, _R : _R + 3].copy(),
+        nodes_f[:, _P : _P + 3].copy(),
+        nodes_i[:, _BODY].copy(),
+        nodes_f[:, _L : _L + 3].copy(),
+        nodes_i[:, _SOURCE].copy(),
+        nodes_i[:, _WRAP].copy(),
+        nodes_f[:, _WL].copy(),
+        failed,
+        work.ends,
+    )
