@@ -20,7 +20,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, objmode
+from numba import njit
 
 from biomech.muscles import path_ellipsoid, path_wrap
 from biomech.muscles.path_wrap import INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, WRAPPED
@@ -75,10 +75,11 @@ class Paths(NamedTuple):
     wrap_active: np.ndarray
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _surface(paths, w, p1, p2, single):  # type: ignore[no-untyped-def]
     """(code, r1, r2, length) of path wrap ``w`` on the segment p1-p2 (wrap frame); a
-    cylinder's tangent points slide until the helix is tangent on a path of several wraps."""
+    cylinder's tangent points slide until the helix is tangent on a path of several wraps; an
+    ellipsoid's failure is a negative code (``path_ellipsoid.NOT_CONVERGED``, ...)."""
     kind = paths.wrap_kind[w]
     size = paths.wrap_size[w]
     axis, sign = paths.wrap_axis[w], paths.wrap_sign[w]
@@ -86,21 +87,7 @@ def _surface(paths, w, p1, p2, single):  # type: ignore[no-untyped-def]
         return path_wrap.cylinder_kernel(p1, p2, size[0], size[1], axis, sign, not single)
     if kind == SPHERE:
         return path_wrap.sphere_kernel(p1, p2, size[0], axis, sign)
-    return _ellipsoid(paths, w, p1, p2)
-
-
-@njit(cache=True)
-def _ellipsoid(paths, w, p1, p2):  # type: ignore[no-untyped-def]
-    """(code, r1, r2, length) of ellipsoid path wrap ``w`` on the segment p1-p2."""
-    size = paths.wrap_size[w]
-    axis, sign = paths.wrap_axis[w], paths.wrap_sign[w]
-    with objmode(code="int64", r1="float64[:]", r2="float64[:]", length="float64"):
-        method = path_ellipsoid.METHODS[paths.wrap_method[w]]
-        out = path_ellipsoid.ellipsoid(p1, p2, size, axis, sign, method)
-        code, length = int(out[0]), float(out[3])
-        r1 = np.zeros(3) if out[1] is None else np.asarray(out[1], dtype=np.float64)
-        r2 = np.zeros(3) if out[2] is None else np.asarray(out[2], dtype=np.float64)
-    return code, r1, r2, length
+    return path_ellipsoid.ellipsoid_kernel(p1, p2, size, axis, sign, paths.wrap_method[w])
 
 
 # The nodes of a current path, row k of two arrays (numba passes a few arrays to a function
@@ -169,7 +156,7 @@ def _work(paths):  # type: ignore[no-untyped-def]
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _place(out, k, c, R, o, b, x, j, cx):  # type: ignore[no-untyped-def]
     """out[k, c:c+3] = o[b] + R[b] x[j, cx:cx+3] (R[b] 3 x 3)."""
     x0, x1, x2 = x[j, cx], x[j, cx + 1], x[j, cx + 2]
@@ -177,7 +164,7 @@ def _place(out, k, c, R, o, b, x, j, cx):  # type: ignore[no-untyped-def]
         out[k, c + i] = o[b, i] + (R[b, i, 0] * x0 + R[b, i, 1] * x1 + R[b, i, 2] * x2)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _distance(nf, i, j):  # type: ignore[no-untyped-def]
     """The distance between the positions read of nodes i and j."""
     x = nf[j, _R] - nf[i, _R]
@@ -186,7 +173,7 @@ def _distance(nf, i, j):  # type: ignore[no-untyped-def]
     return np.sqrt(x * x + y * y + z * z)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _gap(R, o, r, nf, k):  # type: ignore[no-untyped-def]
     """|o + R r - (node k's position read)|."""
     x = (o[0] + (R[0, 0] * r[0] + R[0, 1] * r[1] + R[0, 2] * r[2])) - nf[k, _R]
@@ -195,7 +182,7 @@ def _gap(R, o, r, nf, k):  # type: ignore[no-untyped-def]
     return np.sqrt(x * x + y * y + z * z)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _read(nf, ni, seen, k):  # type: ignore[no-untyped-def]
     """Node k's world position as OpenSim 4.6 reads it, into its ``_R`` columns: a tangent
     point keeps the position it had the first time the evaluation read it (a cached
@@ -214,7 +201,7 @@ def _read(nf, ni, seen, k):  # type: ignore[no-untyped-def]
     ni[k, _KNOWN] = 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _seen_length(nf, ni, seen, count):  # type: ignore[no-untyped-def]
     """The path length as OpenSim's ``calcLengthAfterPathComputation`` reads it: the straight
     segments between the positions read and the paths on the wrap surfaces."""
@@ -229,7 +216,7 @@ def _seen_length(nf, ni, seen, count):  # type: ignore[no-untyped-def]
     return total
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _move(nf, ni, j, k):  # type: ignore[no-untyped-def]
     """Node j = node k."""
     for c in range(_NF):
@@ -285,7 +272,7 @@ def _wrap_frame(frames_R, frames_o, i, paths, w, R, o):  # type: ignore[no-untyp
         )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _in_frame(out, Rw, ow, nf, k):  # type: ignore[no-untyped-def]
     """out = Rw^T (node k's latest position - ow)."""
     d0, d1, d2 = nf[k, _P] - ow[0], nf[k, _P + 1] - ow[1], nf[k, _P + 2] - ow[2]
@@ -293,7 +280,7 @@ def _in_frame(out, Rw, ow, nf, k):  # type: ignore[no-untyped-def]
         out[j] = Rw[0, j] * d0 + Rw[1, j] * d1 + Rw[2, j] * d2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _met(memo_f, memo_i, memos, wi, nf, k):  # type: ignore[no-untyped-def]
     """The row of the wraps met of the muscle's wrap wi on the segment from node k to k + 1
     (their latest positions, exactly), or -1."""
