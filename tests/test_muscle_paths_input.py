@@ -11,8 +11,10 @@ import pytest
 import biomech
 import biomech.opensim as bo
 from biomech.errors import InvalidInputError
-from biomech.muscles import generalized_forces, moment_arms, path_lengths
-from biomech.muscles.path import PathError
+from biomech.muscles import generalized_forces, moment_arms, path_lengths, path_points
+from biomech.muscles.path import Path as MusclePath
+from biomech.muscles.path import PathError, PathPoint, PathWrap, WrapObject
+from biomech.muscles.path_ellipsoid import EllipsoidError
 from biomech.opensim import OpenSimError
 from tests.osim_muscle import osim_cwd  # noqa: F401  (fixture)
 
@@ -174,6 +176,30 @@ def test_a_wrap_surface_biomech_does_not_compute_is_named(tmp_path):
     model.muscles._muscles[0] = replace(muscle, path=path)
     with pytest.raises(PathError, match="here: wraps over WrapTorus 'TRIlonghh', which biomech"):
         path_lengths(model, [0.0, 1.0])
+
+
+def test_an_ellipsoid_wrap_that_fails_is_the_ellipsoid_error():
+    """A path over an ellipsoid on a segment where the surface path leaves the ellipsoid
+    (OpenSim's length is NaN there; the segment of test_muscle_paths_wrap's
+    test_a_surface_path_that_leaves_the_ellipsoid_is_an_error) raises the ellipsoid's own
+    error from the compiled evaluation, for the lengths, the moment arms and the points."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bo.UnmodelledWarning)
+        model = bo.read(DATA / "arm26.osim")
+    muscle = model.muscles[4]  # BICshort: no wraps
+    ends = (
+        (-0.04779612859298414, 0.08207217604828246, -0.09304348402146462),
+        (0.022184959396526233, -0.038700862269685644, 0.132799377181292),
+    )
+    points = tuple(PathPoint(f"P{i}", "base", np.array(p)) for i, p in enumerate(ends))
+    dims = np.array((0.027367117255129296, 0.07054017537622068, 0.06931070328759283))
+    surface = WrapObject("E", "ellipsoid", "base", np.eye(4), 1, -1, True, dimensions=dims)
+    path = MusclePath(points, (PathWrap("E", surface, -1, -1, "here"),))
+    model.muscles._muscles[4] = replace(muscle, path=path)
+    q = [0.0, 1.0]
+    for evaluate in (path_lengths, moment_arms, path_points):
+        with pytest.raises(EllipsoidError, match="leaves the surface"):
+            evaluate(model, q)
 
 
 def test_bad_arguments(tmp_path):

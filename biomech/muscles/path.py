@@ -385,16 +385,13 @@ def _inputs(model: Model, q: ArrayLike, jacobians: bool) -> tuple[_Packing, tupl
 
 
 def _failed(pk: _Packing, w: int, ends: np.ndarray) -> BiomechError:
-    """The error of path wrap w that could not be computed on the segment ``ends`` (its frame):
-    the ellipsoid's own (:class:`~biomech.muscles.path_ellipsoid.EllipsoidError`)."""
-    pw = pk.wraps[w]
-    try:
-        path_ellipsoid.ellipsoid(
-            ends[0], ends[1], pw.wrap.dimensions, pw.wrap.axis, pw.wrap.sign, pw.method
-        )
-    except path_ellipsoid.EllipsoidError as e:
-        return e
-    return PathError(f"{pw.where}: the wrap over {pw.wrap.name!r} could not be computed")
+    """The error of path wrap w, an ellipsoid whose kernel failed on the segment ``ends`` (2, 3)
+    (its frame): :func:`~biomech.muscles.path_ellipsoid.ellipsoid_error` of that failure."""
+    p = pk.paths
+    code, r1, r2, _ = path_ellipsoid.ellipsoid_kernel(
+        ends[0], ends[1], p.wrap_size[w], p.wrap_axis[w], p.wrap_sign[w], p.wrap_method[w]
+    )
+    return path_ellipsoid.ellipsoid_error(code, p.wrap_size[w], r1, r2)
 
 
 def _evaluate(model: Model, q: ArrayLike, jacobians: bool) -> tuple[np.ndarray, np.ndarray]:

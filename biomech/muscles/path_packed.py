@@ -21,6 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from biomech.muscles import path_ellipsoid, path_wrap
 from biomech.muscles.path_wrap import INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, WRAPPED
@@ -76,7 +77,9 @@ class Paths(NamedTuple):
 
 
 @njit(cache=True)
-def _surface(paths, w, p1, p2, single):  # type: ignore[no-untyped-def]
+def _surface(
+    paths: Paths, w: int, p1: NDArray[np.float64], p2: NDArray[np.float64], single: bool
+) -> tuple[int, NDArray[np.float64], NDArray[np.float64], float]:
     """(code, r1, r2, length) of path wrap ``w`` on the segment p1-p2 (wrap frame); a
     cylinder's tangent points slide until the helix is tangent on a path of several wraps; an
     ellipsoid's failure is a negative code (``path_ellipsoid.NOT_CONVERGED``, ...)."""
@@ -126,13 +129,13 @@ class _Work(NamedTuple):
 
 
 @njit(cache=True)
-def _passes(nw):  # type: ignore[no-untyped-def]
+def _passes(nw: int) -> int:
     """The most passes over a path's ``nw`` wraps."""
     return 1 if nw < 2 else WRAP_PASSES
 
 
 @njit(cache=True)
-def _work(paths):  # type: ignore[no-untyped-def]
+def _work(paths: Paths) -> _Work:
     """The working arrays for the paths' largest path."""
     cap = nw_max = npts_max = memo = 1
     for m in range(paths.muscle_points.shape[0] - 1):
@@ -157,7 +160,17 @@ def _work(paths):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _place(out, k, c, R, o, b, x, j, cx):  # type: ignore[no-untyped-def]
+def _place(
+    out: NDArray[np.float64],
+    k: int,
+    c: int,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    b: int,
+    x: NDArray[np.float64],
+    j: int,
+    cx: int,
+) -> None:
     """out[k, c:c+3] = o[b] + R[b] x[j, cx:cx+3] (R[b] 3 x 3)."""
     x0, x1, x2 = x[j, cx], x[j, cx + 1], x[j, cx + 2]
     for i in range(3):
@@ -165,7 +178,7 @@ def _place(out, k, c, R, o, b, x, j, cx):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _distance(nf, i, j):  # type: ignore[no-untyped-def]
+def _distance(nf: NDArray[np.float64], i: int, j: int) -> float:
     """The distance between the positions read of nodes i and j."""
     x = nf[j, _R] - nf[i, _R]
     y = nf[j, _R + 1] - nf[i, _R + 1]
@@ -174,7 +187,13 @@ def _distance(nf, i, j):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _gap(R, o, r, nf, k):  # type: ignore[no-untyped-def]
+def _gap(
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    r: NDArray[np.float64],
+    nf: NDArray[np.float64],
+    k: int,
+) -> float:
     """|o + R r - (node k's position read)|."""
     x = (o[0] + (R[0, 0] * r[0] + R[0, 1] * r[1] + R[0, 2] * r[2])) - nf[k, _R]
     y = (o[1] + (R[1, 0] * r[0] + R[1, 1] * r[1] + R[1, 2] * r[2])) - nf[k, _R + 1]
@@ -183,7 +202,9 @@ def _gap(R, o, r, nf, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _read(nf, ni, seen, k):  # type: ignore[no-untyped-def]
+def _read(
+    nf: NDArray[np.float64], ni: NDArray[np.int64], seen: NDArray[np.float64], k: int
+) -> None:
     """Node k's world position as OpenSim 4.6 reads it, into its ``_R`` columns: a tangent
     point keeps the position it had the first time the evaluation read it (a cached
     ``Point::getLocationInGround``, valid for the whole evaluation), while the wrapping of the
@@ -202,7 +223,9 @@ def _read(nf, ni, seen, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _seen_length(nf, ni, seen, count):  # type: ignore[no-untyped-def]
+def _seen_length(
+    nf: NDArray[np.float64], ni: NDArray[np.int64], seen: NDArray[np.float64], count: int
+) -> float:
     """The path length as OpenSim's ``calcLengthAfterPathComputation`` reads it: the straight
     segments between the positions read and the paths on the wrap surfaces."""
     total = 0.0
@@ -217,7 +240,7 @@ def _seen_length(nf, ni, seen, count):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _move(nf, ni, j, k):  # type: ignore[no-untyped-def]
+def _move(nf: NDArray[np.float64], ni: NDArray[np.int64], j: int, k: int) -> None:
     """Node j = node k."""
     for c in range(_NF):
         nf[j, c] = nf[k, c]
@@ -226,7 +249,7 @@ def _move(nf, ni, j, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _drop(nf, ni, count, w):  # type: ignore[no-untyped-def]
+def _drop(nf: NDArray[np.float64], ni: NDArray[np.int64], count: int, w: int) -> int:
     """Remove wrap w's tangent points; the new count."""
     j = 0
     for k in range(count):
@@ -238,7 +261,20 @@ def _drop(nf, ni, count, w):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _insert_tangents(nf, ni, count, at, paths, w, wi, r1, r2, length, R, o):  # type: ignore[no-untyped-def]
+def _insert_tangents(
+    nf: NDArray[np.float64],
+    ni: NDArray[np.int64],
+    count: int,
+    at: int,
+    paths: Paths,
+    w: int,
+    wi: int,
+    r1: NDArray[np.float64],
+    r2: NDArray[np.float64],
+    length: float,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+) -> int:
     """Insert the tangent points r1, r2 (wrap frame) of path wrap w (the muscle's wrap wi)
     before node ``at``; the new count."""
     for k in range(count - 1, at - 1, -1):
@@ -258,7 +294,15 @@ def _insert_tangents(nf, ni, count, at, paths, w, wi, r1, r2, length, R, o):  # 
 
 
 @njit(cache=True)
-def _wrap_frame(frames_R, frames_o, i, paths, w, R, o):  # type: ignore[no-untyped-def]
+def _wrap_frame(
+    frames_R: NDArray[np.float64],
+    frames_o: NDArray[np.float64],
+    i: int,
+    paths: Paths,
+    w: int,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+) -> None:
     """The world orientation and origin of path wrap w's surface frame into frame i."""
     b = paths.wrap_body[w]
     pose = paths.wrap_pose[w]
@@ -273,7 +317,13 @@ def _wrap_frame(frames_R, frames_o, i, paths, w, R, o):  # type: ignore[no-untyp
 
 
 @njit(cache=True)
-def _in_frame(out, Rw, ow, nf, k):  # type: ignore[no-untyped-def]
+def _in_frame(
+    out: NDArray[np.float64],
+    Rw: NDArray[np.float64],
+    ow: NDArray[np.float64],
+    nf: NDArray[np.float64],
+    k: int,
+) -> None:
     """out = Rw^T (node k's latest position - ow)."""
     d0, d1, d2 = nf[k, _P] - ow[0], nf[k, _P + 1] - ow[1], nf[k, _P + 2] - ow[2]
     for j in range(3):
@@ -281,7 +331,14 @@ def _in_frame(out, Rw, ow, nf, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _met(memo_f, memo_i, memos, wi, nf, k):  # type: ignore[no-untyped-def]
+def _met(
+    memo_f: NDArray[np.float64],
+    memo_i: NDArray[np.int64],
+    memos: int,
+    wi: int,
+    nf: NDArray[np.float64],
+    k: int,
+) -> int:
     """The row of the wraps met of the muscle's wrap wi on the segment from node k to k + 1
     (their latest positions, exactly), or -1."""
     for h in range(memos):
@@ -298,7 +355,15 @@ def _met(memo_f, memo_i, memos, wi, nf, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _path(work, paths, m, R, o, q, local):  # type: ignore[no-untyped-def]
+def _path(
+    work: _Work,
+    paths: Paths,
+    m: int,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    q: NDArray[np.float64],
+    local: NDArray[np.float64],
+) -> tuple[int, int]:
     """The current path of muscle m into ``work`` (OpenSim's ``GeometryPath::computePath`` and
     ``applyWrapObjects``): (node count, the path wrap whose surface failed or -1; then
     ``work.ends`` holds its segment's ends in its frame)."""
@@ -336,7 +401,9 @@ def _path(work, paths, m, R, o, q, local):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _wrap_path(work, paths, m, R, o, count):  # type: ignore[no-untyped-def]
+def _wrap_path(
+    work: _Work, paths: Paths, m: int, R: NDArray[np.float64], o: NDArray[np.float64], count: int
+) -> tuple[int, int]:
     """The passes over muscle m's wraps (:func:`_path`) from its ``count`` active points."""
     nf, ni, seen, active = work.nf, work.ni, work.seen, work.active
     memo_f, memo_i, ends = work.memo_f, work.memo_i, work.ends
@@ -432,7 +499,15 @@ def _wrap_path(work, paths, m, R, o, count):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def lengths_and_jacobians(paths, R, o, J, q, local, dlocal):  # type: ignore[no-untyped-def]
+def lengths_and_jacobians(
+    paths: Paths,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    J: NDArray[np.float64],
+    q: NDArray[np.float64],
+    local: NDArray[np.float64],
+    dlocal: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int, NDArray[np.float64]]:
     """(l (m,) m, dl/dq (m, n), failed, ends) of all the paths: the bodies' rotations R (nb, 3,
     3), origins o (nb, 3) m and frame Jacobians J (nb, 6, n) (local-world-aligned, linear rows
     first, in the independent coordinates; an empty (0, 6, 0) array: no dl/dq, (m, 0)), q the
@@ -510,7 +585,24 @@ def lengths_and_jacobians(paths, R, o, J, q, local, dlocal):  # type: ignore[no-
 
 
 @njit(cache=True)
-def path_nodes(paths, R, o, q, local):  # type: ignore[no-untyped-def]
+def path_nodes(
+    paths: Paths,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    q: NDArray[np.float64],
+    local: NDArray[np.float64],
+) -> tuple[
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+    int,
+    NDArray[np.float64],
+]:
     """The current paths of all the muscles, node after node (the inputs as
     :func:`lengths_and_jacobians`'): (first node of each muscle (m + 1,), world position read
     (N, 3) m, latest world position (N, 3) m, body (N,), position in the body (N, 3) m, path
