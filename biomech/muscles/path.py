@@ -234,22 +234,29 @@ class _Kinematics:
         self.jacobians = jacobians
         self._cache: dict[str, tuple] = {}
 
-    def frame(self, fid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """(R, o, J (6, n) local-world-aligned, linear rows first) of Pinocchio frame ``fid``."""
+    def frames(self, fids: Sequence[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(R (k, 3, 3), o (k, 3), J (k, 6, n) local-world-aligned, linear rows first; (0, 6, 0)
+        without Jacobians) of the Pinocchio frames ``fids``."""
         m = self.model
-        X = pin.updateFramePlacement(m.pin, m.data, fid)
-        J = None
-        if self.jacobians:
-            Jf = pin.getFrameJacobian(m.pin, m.data, fid, pin.LOCAL_WORLD_ALIGNED)
-            Jf = Jf.reshape(6, -1)  # eigenpy gives a (6,) array when nv = 1
-            J = Jf if self.Jc is None else Jf @ self.Jc
-        return X.rotation, X.translation, J
+        k = len(fids)
+        R, o = np.empty((k, 3, 3)), np.empty((k, 3))
+        J = np.empty((k if self.jacobians else 0, 6, m.pin.nv if self.jacobians else 0))
+        for b, fid in enumerate(fids):
+            X = pin.updateFramePlacement(m.pin, m.data, fid)
+            R[b], o[b] = X.rotation, X.translation
+            if self.jacobians:
+                Jf = pin.getFrameJacobian(m.pin, m.data, fid, pin.LOCAL_WORLD_ALIGNED)
+                J[b] = Jf.reshape(6, -1)  # eigenpy gives a (6,) array when nv = 1
+        if self.Jc is not None and self.jacobians:
+            J = J @ self.Jc
+        return R, o, J
 
     def body(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """(R, o, J) of body ``name`` (:meth:`frame`)."""
+        """(R, o, J or None) of body ``name`` (:meth:`frames`)."""
         hit = self._cache.get(name)
         if hit is None:
-            hit = self._cache[name] = self.frame(self.model.pin.getFrameId(name))
+            R, o, J = self.frames([self.model.pin.getFrameId(name)])
+            hit = self._cache[name] = (R[0], o[0], J[0] if self.jacobians else None)
         return hit
 
 
@@ -363,13 +370,7 @@ def _inputs(model: Model, q: ArrayLike, jacobians: bool) -> tuple[_Packing, tupl
     pk = _packing(model)
     q = _q(model, q)
     n = model.nv if jacobians else 0
-    kin = _Kinematics(model, q, jacobians)
-    nb = len(pk.frames)
-    R, o, J = np.empty((nb, 3, 3)), np.empty((nb, 3)), np.empty((nb if jacobians else 0, 6, n))
-    for b, fid in enumerate(pk.frames):
-        R[b], o[b], Jb = kin.frame(fid)
-        if Jb is not None:
-            J[b] = Jb
+    R, o, J = _Kinematics(model, q, jacobians).frames(pk.frames)
     x = q
     if pk.conditions:
         x = np.concatenate((q, [ref.value(q)[0] for ref in pk.conditions]))
