@@ -12,7 +12,9 @@ m x nv matrix, as biomech returns it). biomech: ``biomech.muscles.moment_arms(mo
                                           temporary folder)
 
 Prints the best of several rounds, OpenSim's and biomech's in turn (process CPU time per state,
-ms), the ratio OpenSim / biomech and the largest difference of the two results (m).
+ms), the ratio OpenSim / biomech and the largest difference of the two results (m). biomech's
+compiled path evaluation is warmed up first (compiled, or loaded from numba's cache) and its
+first call's time printed apart.
 """
 
 from __future__ import annotations
@@ -69,6 +71,9 @@ def bench(name: str) -> None:
                     theirs[s, k, i] = p.computeMomentArm(state, c)
 
     ours = np.empty_like(theirs)
+    t0 = time.perf_counter()
+    moment_arms(model, qs[0])  # warm-up: numba compiles the kernels or loads them from its cache
+    first = time.perf_counter() - t0
 
     def run_biomech():
         for s, q in enumerate(qs):
@@ -78,7 +83,8 @@ def bench(name: str) -> None:
     print(
         f"{name:16s} {len(paths):3d} muscles x {len(coords):2d} coordinates: "
         f"OpenSim {1e3 * t_os:8.3f} ms/state, biomech {1e3 * t_bm:7.3f} ms/state, "
-        f"ratio {t_os / t_bm:6.1f}x, max |difference| {np.max(np.abs(ours - theirs)):.1e} m"
+        f"ratio {t_os / t_bm:6.1f}x, max |difference| {np.max(np.abs(ours - theirs)):.1e} m "
+        f"(first call {first:.2f} s)"
     )
 
 

@@ -29,6 +29,13 @@ moment arms are r = -dl/dq (OpenSim's ``computeMomentArm``), the lengthening spe
 dl/dt = (dl/dq) qd, and muscle forces F (tension, N) give the generalized forces of eq. 12-13
 
     Q = -(dl/dq)^T F = r^T F.
+
+The evaluation is compiled: a model's paths are packed once into flat arrays (cached on the
+model) and :func:`biomech.muscles.path_packed.lengths_and_jacobians` computes l and dl/dq of all
+muscles from the bodies' placements and Jacobians, which this module takes from Pinocchio (with
+J_phi), and the points' positions in their bodies, a moving point's evaluated here from its
+coordinate functions; :func:`path_points`, :func:`wrapped` and :func:`path_loads` read the same
+paths node by node (:func:`biomech.muscles.path_packed.path_nodes`).
 """
 
 from __future__ import annotations

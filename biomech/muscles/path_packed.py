@@ -11,8 +11,13 @@ length changes by less than ``WRAP_CONVERGENCE``, the order swap after the first
 tangent points read where OpenSim first reads them, the wrap on the segment it lengthens least
 or the one it must take); :func:`path_nodes` returns the same current paths point by point.
 The points' positions in their bodies are inputs (``local`` (P, 3), ``dlocal`` (P, 3, n)):
-a moving point's are functions of the coordinates evaluated by its :class:`~biomech.opensim.
-functions.Function` in Python before the call; a fixed point's are its location and zero.
+a moving point's are functions of the coordinates, evaluated by its
+:class:`~biomech.opensim.functions.Function` in Python before the call; a fixed point's are its
+location (``dlocal`` is read for the moving points only, so a model without any may pass a
+(0, 3, n) array). A compiled caller takes the packing of :mod:`biomech.muscles.path`
+(``_packing(model)``: ``paths``, ``frames`` the Pinocchio frame ids of the bodies in order,
+``locations``) once, and per evaluation the frames' rotations, origins and Jacobians in the
+independent coordinates.
 """
 
 from __future__ import annotations
