@@ -150,14 +150,14 @@ def _work(paths: Paths) -> _Work:
         npts_max = max(npts_max, npts)
         memo = max(memo, _passes(nw) * nw * (npts + 2 * nw))
     return _Work(
-        np.zeros((cap, _NF)),
-        np.zeros((cap, _NI), np.int64),
+        np.empty((cap, _NF)),
+        np.empty((cap, _NI), np.int64),
         np.zeros((nw_max, 2, 4)),
         np.zeros(npts_max, np.bool_),
         np.zeros((nw_max, 3, 3)),
         np.zeros((nw_max, 3)),
-        np.zeros((memo, _NM)),
-        np.zeros((memo, 2), np.int64),
+        np.empty((memo, _NM)),
+        np.empty((memo, 2), np.int64),
         np.zeros(nw_max, np.int64),
         np.zeros(nw_max, np.int64),
         np.zeros((2, 3)),
