@@ -8,6 +8,7 @@ import warnings
 import numpy as np
 import opensim as osim
 import pytest
+from numba import njit
 
 import biomech.opensim as bo
 from biomech.muscles import (
@@ -16,8 +17,9 @@ from biomech.muscles import (
     lengthening_speeds,
     moment_arms,
     path_lengths,
+    path_packed,
 )
-from biomech.muscles.path import _current_paths, _Kinematics, wrapped
+from biomech.muscles.path import _current_paths, _inputs, _Kinematics, wrapped
 from tests.osim_muscle import osim_cwd  # noqa: F401  (fixture)
 from tests.tolerances import (
     MOMENT_ARM_M,
@@ -361,3 +363,25 @@ def test_generalized_forces_through_pinocchio_and_the_covariant_engine(name, tmp
         for engine in ("pinocchio", "covariant"):
             other = generalized_forces(model, q, F, engine=engine)
             assert np.max(np.abs(other - Q)) <= MUSCLE_FORCES_REL * scale, engine
+
+
+@njit
+def evaluate_in_numba(paths, R, o, J, q, local, dlocal):
+    """A compiled caller of the path kernel, as the compiled forward simulation."""
+    return path_packed.lengths_and_jacobians(paths, R, o, J, q, local, dlocal)
+
+
+@pytest.mark.parametrize("name", ("arm26", "gait10dof18musc"))
+def test_the_path_kernel_runs_inside_numba_as_from_python(name, tmp_path):
+    """Called from compiled code with the packing and the inputs biomech.muscles.path builds,
+    the kernel gives the lengths and dl/dq that path_lengths and length_jacobian return (those
+    compared with OpenSim above), to the bit."""
+    model = read(model_file(name, tmp_path))
+    rng = np.random.default_rng(24)
+    for _ in range(2):
+        q = model.random_q(rng)
+        pk, args = _inputs(model, q, True)
+        lengths, dl, failed, _ = evaluate_in_numba(pk.paths, *args)
+        assert failed == -1
+        np.testing.assert_array_equal(lengths, path_lengths(model, q))
+        np.testing.assert_array_equal(dl, length_jacobian(model, q))
