@@ -340,32 +340,6 @@ def test_bad_inputs(walk):
     assert issubclass(InfeasibleError, BiomechError)
 
 
-def test_batch_paths_equal_one_by_one(walk, in_tmp):
-    """path_batch over many configurations = path.py one configuration at a time: the walk's and
-    random ones (conditional and moving points), and Arm26's cylinder wraps (evaluated one by
-    one) beside its plain paths."""
-    from biomech.muscles import path_batch
-
-    model, motion, *_ = walk
-    rng = np.random.default_rng(7)
-    text = (MODELS / "arm26.osim").read_text()
-    over = "|".join(re.findall(r'<WrapEllipsoid name="([^"]+)"', text))
-    text = re.sub(rf'<PathWrap name="[^"]*">(?:(?!</PathWrap>).)*?<wrap_object>({over})'
-                  r"</wrap_object>.*?</PathWrap>", "", text, flags=re.S)  # fmt: skip
-    (in_tmp / "arm26_cylinders.osim").write_text(text)
-    arm = bo.read(in_tmp / "arm26_cylinders.osim")
-    walk_q = so.trial_kinematics(model, motion).q[::10]
-    random_q = np.array([model.random_q(rng) for _ in range(20)])
-    arm_q = np.array([arm.random_q(rng) for _ in range(20)])
-    for m, Q in ((model, np.vstack([walk_q, random_q])), (arm, arm_q)):
-        lengths, dl = path_batch.lengths_and_jacobians(m, Q)
-        for t, q in enumerate(Q):
-            one_l, one_dl = path._evaluate(m, q, True)
-            np.testing.assert_allclose(lengths[t], one_l, rtol=0, atol=1e-14)
-            np.testing.assert_allclose(dl[t], one_dl, rtol=0, atol=1e-14)
-    assert any(mu.path.wraps for mu in arm.muscles) and not all(mu.path.wraps for mu in arm.muscles)
-
-
 def test_active_set_is_proxsuites_minimum():
     """The primal-dual active-set solution (from no start and from a wrong one) equals
     proxsuite's polished QP solution and satisfies the KKT conditions, on seeded random

@@ -47,8 +47,8 @@ CoordinateActuator). Every choice below is OpenSim's (``StaticOptimization.cpp``
   muscles at their lower bound slightly above it (0.0100 + ~4e-5) and stops 1e-7 to 1e-4
   (relative) above the minimum of the objective, which moves activations along its flat
   directions by up to ~6e-3 (2e-2 with p = 3): that is the difference from OpenSim.
-- **Paths.** Lengths and moment arms of the whole trial at once
-  (:mod:`biomech.muscles.path_batch`).
+- **Paths.** Lengths and moment arms frame by frame through the compiled path evaluation
+  (:func:`biomech.muscles.path.length_jacobian`'s kernel).
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ from numpy.typing import NDArray
 from biomech import id as bid
 from biomech.errors import InfeasibleError, InvalidInputError
 from biomech.io.table import Table
-from biomech.muscles import curves, path, path_batch
+from biomech.muscles import curves, path
 from biomech.muscles.musculotendon import MAX_PENNATION, MINIMUM_ACTIVATION, Musculotendon
 
 if TYPE_CHECKING:
@@ -606,7 +606,8 @@ def static_optimization(
     rigid = [s.rigid for s in settings]
     lower = np.array([settings[i].lower for i in use] + [r.min_control for r in acts])
     upper = np.array([settings[i].upper for i in use] + [r.max_control for r in acts])
-    lengths, dl = path_batch.lengths_and_jacobians(model, kin.q)
+    frames = [path._evaluate(model, q, True) for q in kin.q]
+    lengths, dl = np.array([f[0] for f in frames]), np.array([f[1] for f in frames])
     speeds = np.einsum("tmn,tn->tm", dl, kin.qd)
     F0s = max_active_forces(model, lengths, speeds, rigid)[:, use]
     fp = passive_forces(model, lengths, rigid)[:, use] if passive else np.zeros_like(F0s)
