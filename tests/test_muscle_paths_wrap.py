@@ -8,7 +8,6 @@ from numba import njit
 
 from biomech.muscles import path_ellipsoid
 from biomech.muscles import path_wrap as pw
-from biomech.muscles.path_wrap import _V as path_wrap_v
 from tests.osim_muscle import osim_cwd  # noqa: F401  (fixture)
 from tests.tolerances import PATH_LENGTH_M, WRAP_ELLIPSOID_SAMPLED_M, WRAP_GEODESIC_M
 
@@ -20,6 +19,11 @@ QUADRANTS = {"all": (0, 0), "x": (0, 1), "-y": (1, -1), "z": (2, 1)}
 
 #: semi-axes of the test ellipsoid (m)
 DIMS = (0.035, 0.02, 0.025)
+
+
+def vec(x: float, y: float, z: float) -> np.ndarray:
+    """A 3-vector of floats."""
+    return np.array([x, y, z], dtype=float)
 
 
 def opensim_length(kind, p1, p2, quadrant, two_wraps, method="hybrid", dims=DIMS):
@@ -216,11 +220,11 @@ def test_a_nearest_point_that_does_not_converge_is_an_error():
     """OpenSim's Newton iteration stops at |f| < 1e-9 of a degree-6 polynomial, out of reach
     for a point 1000 semi-axes away (OpenSim would then reuse a stale point); the wrap itself
     only asks for points within a few semi-axes of the surface, where it converges."""
-    a = path_wrap_v(1.4, 0.8, 0.8)
+    a = vec(1.4, 0.8, 0.8)
     path_ellipsoid._closest(a, a, (30.0, 50.0, 70.0))  # 100 semi-axes: converges
     with pytest.raises(path_ellipsoid.EllipsoidError, match="did not converge in 64 Newton"):
         path_ellipsoid._closest(a, a, (300.0, 500.0, 700.0))
-    far, step = path_wrap_v(300.0, 500.0, 700.0), path_wrap_v(1.0, 1.0, 1.0)
+    far, step = vec(300.0, 500.0, 700.0), vec(1.0, 1.0, 1.0)
     with pytest.raises(path_ellipsoid.EllipsoidError, match="did not converge in 64 Newton"):
         path_ellipsoid._fan(far, step, a, a)  # (the fan's chord points, all at once)
 
@@ -231,18 +235,18 @@ def test_the_fan_is_one_nearest_point_per_chord_point():
     arithmetic, each point's own Newton steps), chords through the coordinate planes (points
     solved on an ellipse) included."""
     rng = np.random.default_rng(7)
-    a = path_wrap_v(1.1, 0.7, 1.3)
-    chords = [(path_wrap_v(-1.1, 0.0, 0.0), path_wrap_v(1.1, 0.0, 0.0))]  # along the x axis
-    chords.append((path_wrap_v(-0.9, 0.3, 0.0), path_wrap_v(0.8, -0.4, 0.0)))  # in z = 0
+    a = vec(1.1, 0.7, 1.3)
+    chords = [(vec(-1.1, 0.0, 0.0), vec(1.1, 0.0, 0.0))]  # along the x axis
+    chords.append((vec(-0.9, 0.3, 0.0), vec(0.8, -0.4, 0.0)))  # in z = 0
     for _ in range(20):
         ends = rng.normal(size=(2, 3))
-        chords.append(tuple(path_wrap_v(*(e / np.sqrt(np.sum((e / a) ** 2)))) for e in ends))
+        chords.append(tuple(vec(*(e / np.sqrt(np.sum((e / a) ** 2)))) for e in ends))
     for r1, r2 in chords:
         r1r2 = r2 - r1
         total = [0.0, 0.0, 0.0]
         for i in range(1, path_ellipsoid.FAN_SAMPLES - 1):
             tt = i / path_ellipsoid.FAN_SAMPLES
-            sv = path_wrap_v(*(r1[j] + tt * r1r2[j] for j in range(3)))
+            sv = vec(*(r1[j] + tt * r1r2[j] for j in range(3)))
             blade = path_ellipsoid._normalize(path_ellipsoid._closest(a, a, sv) - sv)
             total = [total[j] + blade[j] for j in range(3)]
         assert tuple(path_ellipsoid._fan(r1, r1r2, a, a)) == tuple(total)

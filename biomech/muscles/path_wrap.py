@@ -30,7 +30,6 @@ is a tuple of three floats.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from math import acos, asin, atan2, cos, pi, sin, sqrt
 from typing import TypeAlias
 
@@ -60,39 +59,6 @@ HELIX_SEGMENT = 0.002
 ROUNDOFF = 2e-13
 #: OpenSim's line-plane intersection tolerance
 LINE_EPSILON = 1e-5
-
-
-_mk = tuple.__new__
-
-
-class _V(tuple):
-    """A 3-vector as plain floats with the vector operators, for Python code on one small
-    vector at a time (numpy's overhead dominates there)."""
-
-    __slots__ = ()
-
-    def __new__(cls, x: float, y: float, z: float) -> _V:
-        return _mk(cls, (float(x), float(y), float(z)))
-
-    def __add__(self, o: Sequence[float]) -> _V:  # type: ignore[override]
-        return _mk(_V, (self[0] + o[0], self[1] + o[1], self[2] + o[2]))
-
-    def __sub__(self, o: Sequence[float]) -> _V:
-        return _mk(_V, (self[0] - o[0], self[1] - o[1], self[2] - o[2]))
-
-    def __neg__(self) -> _V:
-        return _mk(_V, (-self[0], -self[1], -self[2]))
-
-    def __mul__(self, k: float) -> _V:  # type: ignore[override]
-        return _mk(_V, (self[0] * k, self[1] * k, self[2] * k))
-
-    __rmul__ = __mul__  # type: ignore[assignment]
-
-    def __truediv__(self, k: float) -> _V:
-        return _mk(_V, (self[0] / k, self[1] / k, self[2] / k))
-
-    def __matmul__(self, o: Sequence[float]) -> float:
-        return self[0] * o[0] + self[1] * o[1] + self[2] * o[2]
 
 
 _DN = (0.0, 0.0, 1.0)  # the cylinder axis
