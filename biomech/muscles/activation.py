@@ -26,17 +26,23 @@ deactivation slower than activation.
 OpenSim 4.6's ``DeGrooteFregly2016Muscle`` reads its two time constants and b into function
 statics on the first evaluation, so every later muscle of that class in the same process uses
 the first muscle's constants; this module uses each call's own constants.
+
+The two rates are scalar numba kernels (``thelen_rate``, ``degroote_rate``), called directly by
+the compiled forward chain (:mod:`biomech.muscles.forward_compiled`) and over arrays here.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from types import MappingProxyType
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike
 
 from biomech.errors import InvalidInputError
+from biomech.muscles.curves import _ufunc
 
 ACTIVATION_KINDS = ("thelen2003", "millard2012", "degroote2016")
 #: OpenSim 4.6 default activation properties per muscle kind (seconds, dimensionless)
@@ -123,15 +129,29 @@ def activation_rate(
     return _rate(kind, p, u, a)
 
 
+@njit(cache=True)
+def thelen_rate(u: float, a: float, tau_a: float, tau_d: float, minimum: float) -> float:
+    """da/dt (1/s) of OpenSim's first-order model (Thelen 2003, Millard 2012) for excitation
+    u and activation a (clamped to [``minimum``, 1]), time constants in seconds."""
+    a = min(max(a, minimum), 1.0)
+    z = 0.5 + 1.5 * a
+    return (u - a) / (tau_a * z) if u > a else (u - a) * z / tau_d
+
+
+@njit(cache=True)
+def degroote_rate(u: float, a: float, tau_a: float, tau_d: float, b: float) -> float:
+    """da/dt (1/s) of De Groote 2016's smoothed first-order model (smoothing b)."""
+    z = 0.5 + 1.5 * a
+    f = 0.5 * math.tanh(b * (u - a))
+    return ((f + 0.5) / (tau_a * z) + (0.5 - f) * z / tau_d) * (u - a)
+
+
 def _rate(kind: str, p: dict, u: np.ndarray, a: np.ndarray) -> np.ndarray:
     tau_a, tau_d = p["activation_time_constant"], p["deactivation_time_constant"]
     if kind == "degroote2016":
-        z = 0.5 + 1.5 * a
-        f = 0.5 * np.tanh(p["activation_dynamics_smoothing"] * (u - a))
-        return ((f + 0.5) / (tau_a * z) + (0.5 - f) * z / tau_d) * (u - a)
-    a = np.clip(a, p["minimum_activation"], 1.0)
-    z = 0.5 + 1.5 * a
-    return np.where(u > a, (u - a) / (tau_a * z), (u - a) * z / tau_d)
+        b = p["activation_dynamics_smoothing"]
+        return np.asarray(_ufunc(degroote_rate)(u, a, tau_a, tau_d, b))
+    return np.asarray(_ufunc(thelen_rate)(u, a, tau_a, tau_d, p["minimum_activation"]))
 
 
 def integrate_activation(

@@ -26,17 +26,24 @@ The constant set is OpenSim 4.6's default property values, listed per kind and c
 arguments to override them (as a model file does, e.g. ``minimum_value=0`` for
 Gait10dof18musc's active force-length curves). ``order=1`` returns the derivative with respect
 to the curve's argument.
+
+The Thelen 2003 formulas are scalar numba kernels (``thelen_active_force_length``,
+``thelen_passive_force_length``, ``thelen_tendon_force_length``): the compiled forward chain
+(:mod:`biomech.muscles.forward_compiled`) calls them directly, and the functions here evaluate
+them over arrays (as numba ufuncs).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
-from functools import lru_cache
+from functools import cache, lru_cache
 from math import exp
 from types import MappingProxyType
 from typing import Any, TypeAlias
 
 import numpy as np
+from numba import njit, vectorize
 from numpy.typing import ArrayLike
 
 from biomech.errors import InvalidInputError
@@ -380,6 +387,53 @@ def _optional_trio(
     return a, b, c
 
 
+# --- Thelen 2003: scalar kernels -----------------------------------------------------------
+
+
+@njit(cache=True)
+def thelen_active_force_length(x: float, k: float, order: int) -> float:
+    """f_L = exp(-(l~ - 1)^2 / KshapeActive) (order 0) or df_L/dl~ (order 1)."""
+    f = math.exp(-((x - 1.0) ** 2) / k)
+    return f if order == 0 else -2.0 * (x - 1.0) / k * f
+
+
+@njit(cache=True)
+def thelen_passive_force_length(x: float, kpe: float, e0: float, order: int) -> float:
+    """f_PE = (exp(KshapePassive (l~ - 1) / FmaxMuscleStrain) - 1) / (exp(KshapePassive) - 1)
+    for l~ > 1, else 0 (order 0), or df_PE/dl~ (order 1)."""
+    if not x > 1.0:
+        return 0.0
+    e = math.exp(kpe * (x - 1.0) / e0)
+    return (e - 1.0) / (math.exp(kpe) - 1.0) if order == 0 else kpe / e0 * e / (math.exp(kpe) - 1.0)
+
+
+@njit(cache=True)
+def thelen_tendon_force_length(x: float, e0: float, order: int) -> float:
+    """Thelen's tendon f_T(l~_T) with FmaxTendonStrain e0 (order 0) or df_T/dl~_T (order 1):
+    the exponential toe up to e_toe = 99 e0 e^3 / (166 e^3 - 67), linear above, zero slack."""
+    e = x - 1.0
+    if not e > 0.0:
+        return 0.0
+    t1 = math.exp(3.0)
+    e_toe = 99.0 * e0 * t1 / (166.0 * t1 - 67.0)
+    k_lin = 0.67 / (e0 - e_toe)
+    g = THELEN_FTOE / (math.exp(THELEN_KTOE) - 1.0)
+    if order == 0:
+        if e > e_toe:
+            return k_lin * (e - e_toe) + THELEN_FTOE
+        return g * (math.exp(THELEN_KTOE * e / e_toe) - 1.0)
+    if e > e_toe:
+        return k_lin
+    return g * THELEN_KTOE / e_toe * math.exp(THELEN_KTOE * e / e_toe)
+
+
+@cache
+def _ufunc(kernel: Any) -> Any:
+    """A numba kernel of scalars evaluated over broadcast arrays (a numba ufunc, compiled on
+    first use and cached on disk)."""
+    return vectorize(cache=True)(kernel.py_func)
+
+
 # --- the four curves ----------------------------------------------------------------------
 
 
@@ -405,9 +459,7 @@ def active_force_length(
     x = _argument(l, "normalised fibre length")
     _order(order)
     if kind == "thelen2003":
-        k = p["KshapeActive"]
-        f = np.exp(-((x - 1.0) ** 2) / k)
-        return f if order == 0 else -2.0 * (x - 1.0) / k * f
+        return _ufunc(thelen_active_force_length)(x, float(p["KshapeActive"]), order)
     if kind == "degroote2016":
         scale = p["active_force_width_scale"]
         z = (x - 1.0) / scale + 1.0
@@ -443,11 +495,8 @@ def passive_force_length(
     x = _argument(l, "normalised fibre length")
     _order(order)
     if kind == "thelen2003":
-        kpe, e0 = p["KshapePassive"], p["FmaxMuscleStrain"]
-        stretched = x > 1.0
-        e = np.exp(kpe * (np.where(stretched, x, 1.0) - 1.0) / e0)
-        f = (e - 1.0) / (exp(kpe) - 1.0) if order == 0 else kpe / e0 * e / (exp(kpe) - 1.0)
-        return np.where(stretched, f, 0.0)
+        kpe, e0 = float(p["KshapePassive"]), float(p["FmaxMuscleStrain"])
+        return _ufunc(thelen_passive_force_length)(x, kpe, e0, order)
     if kind == "degroote2016":
         e0 = p["passive_fiber_strain_at_one_norm_force"]
         offset = exp(DEGROOTE_KPE * (DEGROOTE_MIN_NORM_FIBER_LENGTH - 1.0) / e0)
@@ -556,23 +605,7 @@ def tendon_force_length(
         e0 = p["FmaxTendonStrain"]
         if not e0 > 0:
             raise InvalidInputError(f"thelen2003 FmaxTendonStrain must be positive, got {e0}")
-        t1 = exp(3.0)
-        e_toe = 99.0 * e0 * t1 / (166.0 * t1 - 67.0)
-        k_lin = 0.67 / (e0 - e_toe)
-        e = x - 1.0
-        toe = np.minimum(e, e_toe)
-        g = THELEN_FTOE / (exp(THELEN_KTOE) - 1.0)
-        if order == 0:
-            f = np.where(
-                e > e_toe,
-                k_lin * (e - e_toe) + THELEN_FTOE,
-                g * (np.exp(THELEN_KTOE * toe / e_toe) - 1.0),
-            )
-        else:
-            f = np.where(
-                e > e_toe, k_lin, g * THELEN_KTOE / e_toe * np.exp(THELEN_KTOE * toe / e_toe)
-            )
-        return np.where(e > 0.0, f, 0.0)
+        return _ufunc(thelen_tendon_force_length)(x, float(e0), order)
     if kind == "degroote2016":
         c1, c2, c3 = DEGROOTE_C
         strain = p["tendon_strain_at_one_norm_force"]

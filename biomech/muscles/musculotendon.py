@@ -25,16 +25,22 @@ As in OpenSim, activation enters the force clamped below at ``minimum_activation
 Thelen 2003 and Millard 2012, 0 for De Groote 2016) and fibres are not shorter than the minimum
 fibre length (the length at the maximum pennation angle acos(0.1), zero for a muscle without
 pennation; Millard 2012 at least its active curve's minimum length, De Groote 2016 0.2 l_opt).
+
+The pennation and Thelen 2003's compliant-tendon fibre velocity and tendon force are scalar
+numba kernels (``cos_pennation_kernel``, ``thelen_fiber``), called directly by the compiled
+forward chain (:mod:`biomech.muscles.forward_compiled`) and over arrays by the methods here.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from math import acos, sin
 from typing import Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike
 
 from biomech.errors import InvalidInputError
@@ -52,6 +58,8 @@ MINIMUM_ACTIVATION = {"thelen2003": 0.01, "degroote2016": 0.0, "millard2012": 0.
 MILLARD_MIN_DAMPING = 0.001
 #: safeguarded Newton iterations of the equilibrium and velocity solves (bisection fallback)
 MAX_ITERATIONS = 200
+#: sin of the maximum pennation angle
+_SIN_MAX_PENNATION = sin(MAX_PENNATION)
 
 
 def _positive(name: str, value: float, unit: str) -> float:
@@ -141,6 +149,24 @@ class Musculotendon:
         """beta in use: ``fiber_damping``, or OpenSim's default for the kind."""
         return FIBER_DAMPING[self.kind] if self.fiber_damping is None else self.fiber_damping
 
+    @property
+    def thelen_constants(self) -> tuple[float, ...]:
+        """The arguments of :func:`thelen_fiber` after (l_MT, a, l_M): f_max, l_opt, l_slack,
+        h, the minimum fibre length, v_max and the Thelen 2003 curve properties KshapeActive,
+        KshapePassive, FmaxMuscleStrain, Af, Flen, fv_linear_extrap_threshold,
+        FmaxTendonStrain."""
+        d = curves.DEFAULTS["thelen2003"]
+        p = {k: {**d[k], **self._props(k)} for k in curves.CURVES}
+        fl, fpe, fv, ft = (p[k] for k in curves.CURVES)
+        return tuple(
+            float(x)
+            for x in (
+                self.f_max, self.l_opt, self.l_slack, self.height, self.min_fiber_length,
+                self.v_max, fl["KshapeActive"], fpe["KshapePassive"], fpe["FmaxMuscleStrain"],
+                fv["Af"], fv["Flen"], fv["fv_linear_extrap_threshold"], ft["FmaxTendonStrain"],
+            )
+        )  # fmt: skip
+
     def _props(self, curve: str, rigid: bool = False) -> dict[str, Any]:
         return (self._rigid_props if rigid else self._compliant_props)[curve]
 
@@ -170,8 +196,7 @@ class Musculotendon:
         l_M = np.asarray(l_M, dtype=float)
         if self.pennation == 0:
             return np.ones_like(l_M)
-        s = np.minimum(self.height / np.maximum(l_M, 1e-300), sin(MAX_PENNATION))
-        return np.sqrt(1.0 - s * s)
+        return np.asarray(curves._ufunc(cos_pennation_kernel)(l_M, self.height))
 
     # --- forces ---------------------------------------------------------------------------
 
@@ -291,6 +316,10 @@ class Musculotendon:
         a = self._a(a)
         l_M = np.maximum(_finite(l_M, "fibre length"), self.min_fiber_length)
         l_MT, a, l_M = np.broadcast_arrays(_finite(l_MT, "musculotendon length"), a, l_M)
+        if self.kind == "thelen2003":
+            return np.asarray(
+                curves._ufunc(thelen_fiber_velocity)(l_MT, a, l_M, *self.thelen_constants)
+            )
         kw = self._props
         ln = l_M / self.l_opt
         c = self.cos_pennation(l_M)
@@ -298,10 +327,7 @@ class Musculotendon:
         fl = curves.active_force_length(self.kind, ln, **kw("active_force_length"))
         fpe = curves.passive_force_length(self.kind, ln, **kw("passive_force_length"))
         target = ft / c - fpe  # a f_L f_V + beta v~ must equal this
-        if self.kind == "thelen2003":
-            vn = _thelen_velocity(a, fl, target, {**curves.DEFAULTS["thelen2003"]["force_velocity"],
-                                                   **kw("force_velocity")})  # fmt: skip
-        elif self.kind == "degroote2016" and self.damping == 0:
+        if self.kind == "degroote2016" and self.damping == 0:
             # De Groote's f_V inverts in closed form: v~ = (sinh((f_V - d4) / d1) - d3) / d2
             d1, d2, d3, d4 = curves.DEGROOTE_D
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -349,33 +375,110 @@ class Musculotendon:
         return v
 
 
-def _thelen_velocity(
-    a: np.ndarray, fal: np.ndarray, active: np.ndarray, p: Mapping[str, Any]
-) -> np.ndarray:
-    """Thelen 2003 eq. 6-7 as OpenSim's ``calcdlceN``: normalised fibre velocity from the active
-    fibre force a f_L f_V = ``active`` (normalised), linearly extrapolated below zero force and
-    above ``fv_linear_extrap_threshold`` x Flen x a f_L."""
-    af, flen, thr = p["Af"], p["Flen"], p["fv_linear_extrap_threshold"]
+@njit(cache=True, error_model="numpy")
+def cos_pennation_kernel(l_M: float, height: float) -> float:
+    """cos(phi) of fibre length l_M (m) and parallelogram height h (m): sin(phi) = h / l_M,
+    capped at the maximum pennation angle (1 when h = 0: no pennation)."""
+    if height == 0.0:
+        return 1.0
+    s = min(height / max(l_M, 1e-300), _SIN_MAX_PENNATION)
+    return math.sqrt(1.0 - s * s)
+
+
+@njit(cache=True, error_model="numpy")
+def _thelen_b(fm: float, afl: float, af: float, flen: float) -> tuple[float, float]:
+    """Thelen's denominator b of eq. 6-7 at fibre force fm and its derivative db/dfm."""
+    c = 2.0 + 2.0 / af
+    if fm <= afl:
+        return afl + fm / af, 1.0 / af
+    return c * (afl * flen - fm) / (flen - 1.0), -c / (flen - 1.0)
+
+
+@njit(cache=True, error_model="numpy")
+def thelen_velocity(
+    a: float, fal: float, active: float, af: float, flen: float, thr: float
+) -> float:
+    """Thelen 2003 eq. 6-7 as OpenSim's ``calcdlceN``: normalised fibre velocity from the
+    active fibre force a f_L f_V = ``active`` (normalised), for activation a, active
+    force-length ``fal`` and the force-velocity properties Af, Flen and
+    fv_linear_extrap_threshold, linearly extrapolated below zero force and above
+    ``fv_linear_extrap_threshold`` x Flen x a f_L."""
     afl = a * fal
     k = 0.25 + 0.75 * a
-    c = 2.0 + 2.0 / af
     asy_e = afl * flen * thr
-
-    def b_db(fm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        conc = fm <= afl
-        b = np.where(conc, afl + fm / af, c * (afl * flen - fm) / (flen - 1.0))
-        db = np.where(conc, 1.0 / af, -c / (flen - 1.0))
-        return b, db
-
-    inside = (active > 0) & (active < asy_e)
-    fm0 = np.where(active <= 0, 0.0, asy_e)
-    b, _ = b_db(active)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        v_in = k * (active - afl) / b
-    b0, db0 = b_db(fm0)
+    if active > 0 and active < asy_e:
+        b = _thelen_b(active, afl, af, flen)[0]
+        return k * (active - afl) / b
+    fm0 = 0.0 if active <= 0 else asy_e
+    b0, db0 = _thelen_b(fm0, afl, af, flen)
     v0 = k * (fm0 - afl) / b0
     slope = k / b0 - k * (fm0 - afl) / (b0 * b0) * db0
-    return np.where(inside, v_in, v0 + slope * (active - fm0))
+    return v0 + slope * (active - fm0)
+
+
+@njit(cache=True, error_model="numpy")
+def thelen_fiber(
+    l_MT: float,
+    a: float,
+    l_M: float,
+    f_max: float,
+    l_opt: float,
+    l_slack: float,
+    height: float,
+    min_length: float,
+    v_max: float,
+    k_active: float,
+    k_passive: float,
+    muscle_strain: float,
+    af: float,
+    flen: float,
+    thr: float,
+    tendon_strain: float,
+) -> tuple[float, float]:
+    """(fibre velocity v_M (m/s), tendon force F_T (N)) of a Thelen 2003 unit with a compliant
+    tendon at musculotendon length l_MT (m), activation a (already clamped to the minimum
+    activation) and fibre length l_M (m, held at ``min_length`` or above); the constants are
+    :attr:`Musculotendon.thelen_constants`. v_M balances the fibre force with the tendon,
+    a f_L f_V(v_M) = F_T / (f_max cos(phi)) - f_PE (:func:`thelen_velocity`); a fibre at its
+    minimum length does not shorten further (OpenSim's clamped state)."""
+    l_M = max(l_M, min_length)
+    ln = l_M / l_opt
+    c = cos_pennation_kernel(l_M, height)
+    force = f_max * curves.thelen_tendon_force_length((l_MT - l_M * c) / l_slack, tendon_strain, 0)
+    ft = force / f_max
+    fl = curves.thelen_active_force_length(ln, k_active, 0)
+    fpe = curves.thelen_passive_force_length(ln, k_passive, muscle_strain, 0)
+    target = ft / c - fpe  # a f_L f_V must equal this
+    vn = thelen_velocity(a, fl, target, af, flen, thr)
+    if l_M <= min_length and vn < 0:
+        vn = 0.0
+    return vn * v_max * l_opt, force
+
+
+@njit(cache=True, error_model="numpy")
+def thelen_fiber_velocity(
+    l_MT: float,
+    a: float,
+    l_M: float,
+    f_max: float,
+    l_opt: float,
+    l_slack: float,
+    height: float,
+    min_length: float,
+    v_max: float,
+    k_active: float,
+    k_passive: float,
+    muscle_strain: float,
+    af: float,
+    flen: float,
+    thr: float,
+    tendon_strain: float,
+) -> float:
+    """The fibre velocity of :func:`thelen_fiber` (m/s)."""
+    return thelen_fiber(
+        l_MT, a, l_M, f_max, l_opt, l_slack, height, min_length, v_max, k_active, k_passive,
+        muscle_strain, af, flen, thr, tendon_strain,
+    )[0]  # fmt: skip
 
 
 def _model_properties(unit: Musculotendon, curve: str, rigid: bool) -> dict[str, Any]:
