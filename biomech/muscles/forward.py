@@ -21,7 +21,12 @@ with l_MT(q) the path lengths and dl/dq their analytic Jacobian
 equilibrium at zero fibre velocity (:meth:`Musculotendon.equilibrium`) and the initial
 activations to the first excitations.
 
-The integrator is SciPy's ``solve_ivp``; the default, LSODA, switches between non-stiff Adams
+Integrators (``method``): ``"compiled"`` (the default where it applies: Thelen 2003 muscles and
+no coupling or a linear one, q_full = A q + b, as Arm26's identity) runs the derivative and a
+Dormand-Prince 5(4) integrator compiled end to end, segment by segment between the control
+samples (:mod:`biomech.muscles.forward_compiled`); the others, and every model it does not
+apply to (Millard 2012 muscles, nonlinear couplings such as Gait10dof18musc's knee), use
+SciPy's ``solve_ivp``. Its default there, LSODA, switches between non-stiff Adams
 and stiff BDF steps as the problem demands: a weakly activated fibre on a stiff tendon makes
 dl_M/dt stiff (time constants of a few milliseconds against the ~10 ms of activation and the
 slower motion), while a strongly activated one does not. The implicit methods ("BDF",
@@ -52,9 +57,12 @@ if TYPE_CHECKING:
 
 #: muscle kinds whose fibre length is the state (OpenSim's equilibrium muscles)
 KINDS = ("thelen2003", "millard2012")
-#: integration methods of ``solve_ivp`` offered (LSODA: stiffness detected automatically)
-METHODS = ("LSODA", "BDF", "Radau", "RK45", "DOP853")
-#: default integration method
+#: the compiled integrator (:mod:`biomech.muscles.forward_compiled`)
+COMPILED = "compiled"
+#: integration methods: those of ``solve_ivp`` (LSODA: stiffness detected automatically) and
+#: the compiled Dormand-Prince 5(4)
+METHODS = ("LSODA", "BDF", "Radau", "RK45", "DOP853", COMPILED)
+#: default integration method where the compiled one does not apply
 METHOD = "LSODA"
 #: default relative tolerance of the integrator; the absolute tolerances are RTOL times the
 #: state's scale: 1 rad (or m) for q, ``SPEED_SCALE`` for v, 1 for a, l_opt for l_M. On Arm26
@@ -344,6 +352,64 @@ class _Chain:
         return J
 
 
+def compiled_applies(model: Model) -> str | None:
+    """None when the compiled integrator applies to ``model`` (Thelen 2003 muscles, a linear
+    coupling or none), else what it does not apply to (for a message)."""
+    from biomech.muscles.forward_compiled import linear_coupling
+
+    kinds = sorted({m.kind for m in _check_muscles(model)} - {"thelen2003"})
+    if kinds:
+        return f"{' and '.join(kinds)} muscles (only thelen2003)"
+    if linear_coupling(model) is None:
+        return "a nonlinear coupling of coordinates (only q_full = A q + b)"
+    return None
+
+
+def _simulate_compiled(
+    model: Model,
+    chain: _Chain,
+    tt: NDArray[np.float64],
+    u: NDArray[np.float64],
+    y0: NDArray[np.float64],
+    out_t: NDArray[np.float64],
+    t1: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+    progress: Callable[[float], object] | None,
+    coordinates: list[str],
+) -> Simulation:
+    from biomech.muscles import forward_compiled
+
+    n, m = chain.n, chain.m
+    torques = None if chain.torques is None else chain.torques.values
+    start = time.perf_counter()
+    status, reached, Y, lengths, forces, evaluations = forward_compiled.run(
+        model, chain.muscles.muscles, tt, u, torques, chain.tidx, y0, out_t, t1, rtol, atol,
+        progress,
+    )  # fmt: skip
+    seconds = time.perf_counter() - start
+    if status != forward_compiled.OK:
+        raise InvalidInputError(
+            f"the integration failed at t = {reached:.6g} s: the step size fell below the "
+            "smallest step at that time"
+        )
+    return Simulation(
+        t=out_t.copy(),
+        q=Y[:, :n],
+        v=Y[:, n : 2 * n],
+        u=np.array([chain.controls(x) for x in out_t]),
+        a=np.clip(Y[:, 2 * n : 2 * n + m], 0.0, 1.0),
+        fiber_length=Y[:, 2 * n + m :],
+        length=lengths,
+        force=forces,
+        coordinates=coordinates,
+        muscles=[x.name for x in chain.muscles.muscles],
+        method=COMPILED,
+        evaluations=evaluations,
+        seconds=seconds,
+    )
+
+
 def initial_fiber_lengths(model: Model, q: ArrayLike, a: ArrayLike) -> NDArray[np.float64]:
     """The compliant-tendon equilibrium fibre lengths (m,) m at the coordinates q and the
     activations a (zero fibre velocity, :meth:`Musculotendon.equilibrium`)."""
@@ -365,7 +431,7 @@ def simulate(
     fiber_lengths: ArrayLike | None = None,
     torques: Mapping[str, ArrayLike] | None = None,
     times: ArrayLike | None = None,
-    method: str = METHOD,
+    method: str | None = None,
     rtol: float = RTOL,
     progress: Callable[[float], object] | None = None,
 ) -> Simulation:
@@ -388,15 +454,21 @@ def simulate(
             (OpenSim's CoordinateActuator: control x optimal force), linear between samples.
         times: output times (s) inside [t[0], t_end] (default: the control times up to t_end
             and t_end).
-        method: one of ``METHODS``.
+        method: one of ``METHODS``; default ``"compiled"`` where it applies
+            (:func:`compiled_applies`), else ``METHOD`` (LSODA).
         rtol: relative tolerance of the integrator (absolute: module constants).
         progress: called with the simulated time at every evaluation of the derivative.
     """
     tt, u = check_controls(model, t, excitations)
     muscles = _check_muscles(model)
     names = [m.name for m in muscles]
-    if method not in METHODS:
+    if method is not None and method not in METHODS:
         raise InvalidInputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    why = compiled_applies(model)
+    if method is None:
+        method = COMPILED if why is None else METHOD
+    elif method == COMPILED and why is not None:
+        raise InvalidInputError(f"the compiled integrator does not apply to {why}")
     if not (np.isfinite(rtol) and 1e-13 <= rtol <= 1e-2):
         raise InvalidInputError(f"rtol must be in [1e-13, 1e-2], got {rtol}")
     t0 = float(tt[0])
@@ -462,6 +534,10 @@ def simulate(
     chain.progress = progress
     scale = np.concatenate([np.ones(n), np.full(n, SPEED_SCALE), np.ones(m), chain.muscles.l_opt])
     y0 = np.concatenate([q, v, a, lM])
+    if method == COMPILED:
+        return _simulate_compiled(
+            model, chain, tt, u, y0, out_t, t1, rtol, rtol * scale, progress, coordinates
+        )
     kw = {"jac": chain.jacobian} if method in ("BDF", "Radau", "LSODA") else {}
     start = time.perf_counter()
     with np.errstate(all="ignore"):  # a rejected trial step may overflow in the error norm

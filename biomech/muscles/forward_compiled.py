@@ -1,0 +1,415 @@
+"""The forward simulation of :mod:`biomech.muscles.forward` compiled end to end (numba): the
+state derivative and the integrator, with no Python between two steps.
+
+The derivative is exactly that of ``forward._Chain``: for y = (q, v, a, l_M),
+
+    dq/dt = v,   da/dt = activation_rate(u(t), a),   dl_M/dt = v_M(l_MT(q), a, l_M),
+    Q = tau(t) - (dl/dq)^T F_T,   M(q) dv/dt = Q - h(q, v)      (eq. 12-14),
+
+with u(t) and tau(t) linear between their samples, the Thelen 2003 kernels of
+:mod:`biomech.muscles.musculotendon` and :mod:`biomech.muscles.activation`, M dv/dt = Q - h
+solved by Cholesky factorisation. A model whose coupling is linear, q_full = A q + b (Arm26's
+is the identity), maps M = A^T M_full A, h = A^T h_full(A q + b, A v) and the frames'
+Jacobians J A.
+
+The integrator is Dormand-Prince 5(4) (the scheme, error norm and step control of SciPy's
+``RK45``: the RMS norm of the embedded error over atol + rtol max(|y_n|, |y_n+1|), safety 0.9,
+step factors in [0.2, 10], the exponent -1/5, Hairer's initial step), explicit like OpenSim's
+Runge-Kutta-Merson. It integrates segment by segment between the control sample times and the
+output times: the excitations and torques are piecewise linear with a kink every ~2 ms, a step
+across a kink is rejected or shortened by the error control, so every step ends at the next
+breakpoint at the latest, and the outputs fall on step ends (no interpolation). The derivative
+is continuous across a kink (only its time derivative jumps), so the last stage of one segment
+is the first of the next (first-same-as-last) and a step size clipped to a breakpoint does not
+shrink the next one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numba import njit, objmode
+from numpy.typing import NDArray
+
+from biomech.muscles.activation import _constants, thelen_rate
+from biomech.muscles.musculotendon import thelen_fiber
+from biomech.muscles.path import Muscle
+
+if TYPE_CHECKING:
+    from biomech.models.model import Model
+
+#: Dormand-Prince 5(4) tableau (SciPy's RK45)
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
+_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0],
+        [1 / 5, 0.0, 0.0, 0.0, 0.0],
+        [3 / 40, 9 / 40, 0.0, 0.0, 0.0],
+        [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+    ]
+)
+_B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+#: step control: safety factor and the bounds of the step-size factor (SciPy's RK45)
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+#: integration status codes
+OK, STEP_TOO_SMALL = 0, 1
+#: breakpoints integrated per call of the compiled integrator (progress reported between)
+CHUNK = 64
+#: the columns of the muscle constants: ``Musculotendon.thelen_constants`` and the activation
+#: time constants (s) and minimum activation
+N_CONSTANTS = 16
+
+
+def pack_muscles(muscles: Sequence[Muscle]) -> NDArray[np.float64]:
+    """(m, N_CONSTANTS): per Thelen 2003 muscle the arguments of ``thelen_fiber`` after
+    (l_MT, a, l_M) and tau_act, tau_deact (s), minimum_activation."""
+    rows = []
+    for m in muscles:
+        p = _constants(m.kind, dict(m.activation))
+        rows.append(
+            (
+                *m.unit.thelen_constants,
+                p["activation_time_constant"],
+                p["deactivation_time_constant"],
+                p["minimum_activation"],
+            )
+        )
+    return np.array(rows, dtype=float).reshape(len(rows), N_CONSTANTS)
+
+
+def linear_coupling(model: Model) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """(A (n_full, n), b (n_full,)) with q_full = A q + b when the model's coupling is linear
+    (or the model has none: A = I), else None."""
+    from biomech.opensim.functions import Constant, Linear
+
+    c = getattr(model, "coupling", None)
+    if c is None:
+        return np.eye(model.nv), np.zeros(model.nv)
+    A, b = np.zeros((c.n_full, c.n)), np.zeros(c.n_full)
+    for i, (k, f) in enumerate(zip(c.index, c.functions, strict=True)):
+        if f.is_identity:
+            A[i, k] = 1.0
+        elif isinstance(f, Linear):
+            A[i, k], b[i] = f.slope, f.intercept
+        elif isinstance(f, Constant):
+            b[i] = f.value
+        else:
+            return None
+    return A, b
+
+
+# --- the geometry: path lengths and Jacobians, mass matrix and bias forces -----------------
+
+#: the model and its linear coupling whose geometry ``_geometry`` evaluates
+_GEOMETRY: dict[str, Any] = {}
+
+
+def _python_geometry(
+    q: NDArray[np.float64], v: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], ...]:
+    import pinocchio as pin
+
+    from biomech.muscles.path import _evaluate
+
+    model, A, b = _GEOMETRY["model"], _GEOMETRY["A"], _GEOMETRY["b"]
+    lengths, dl = _evaluate(model, q, True)
+    qf, vf = A @ q + b, A @ v
+    M = pin.crba(model.pin, model.data, qf)
+    M = np.triu(M) + np.triu(M, 1).T
+    h = pin.nonLinearEffects(model.pin, model.data, qf, vf)
+    return lengths, np.ascontiguousarray(dl), A.T @ M @ A, A.T @ h
+
+
+@njit(cache=True)
+def _geometry(q: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """(l (m,), dl/dq (m, n), M (n, n), h (n,)) at (q, v)."""
+    with objmode(lengths="float64[:]", dl="float64[:,::1]", M="float64[:,::1]", h="float64[:]"):
+        lengths, dl, M, h = _python_geometry(q, v)
+    return lengths, dl, M, h
+
+
+# --- the derivative -------------------------------------------------------------------------
+
+
+@njit(cache=True, error_model="numpy")
+def _solve_spd(M: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """x with M x = r, M symmetric positive definite (n, n), by Cholesky factorisation."""
+    n = r.size
+    L = np.zeros((n, n))
+    for j in range(n):
+        s = M[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        L[j, j] = math.sqrt(s)
+        for i in range(j + 1, n):
+            s = M[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / L[j, j]
+    x = r.copy()
+    for i in range(n):
+        for k in range(i):
+            x[i] -= L[i, k] * x[k]
+        x[i] /= L[i, i]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            x[i] -= L[k, i] * x[k]
+        x[i] /= L[i, i]
+    return x
+
+
+@njit(cache=True, error_model="numpy")
+def derivative(
+    t: float,
+    y: NDArray[np.float64],
+    seg: int,
+    ct: NDArray[np.float64],
+    U: NDArray[np.float64],
+    US: NDArray[np.float64],
+    TQ: NDArray[np.float64],
+    TS: NDArray[np.float64],
+    tidx: NDArray[np.int64],
+    P: NDArray[np.float64],
+    out: NDArray[np.float64],
+    lengths_out: NDArray[np.float64],
+    force_out: NDArray[np.float64],
+) -> None:
+    """dy/dt at time t (s) into ``out``, with the controls on their sample interval ``seg``:
+    u = U[seg] + (t - ct[seg]) US[seg] (US the slopes; TQ, TS the torques on the coordinates
+    ``tidx``); P the muscle constants (:func:`pack_muscles`). The path lengths and tendon
+    forces go to ``lengths_out`` and ``force_out``. A non-finite state or derivative gives
+    NaN (an explicit trial step that blew up: rejected by the error control)."""
+    m = P.shape[0]
+    n = (y.size - 2 * m) // 2
+    for i in range(y.size):
+        if not math.isfinite(y[i]):
+            out[:] = np.nan
+            return
+    q, v = y[:n], y[n : 2 * n]
+    lengths, dl, M, h = _geometry(q, v)
+    dt = t - ct[seg]
+    Q = np.zeros(n)
+    for k in range(tidx.size):
+        Q[tidx[k]] += TQ[seg, k] + dt * TS[seg, k]
+    for i in range(m):
+        a = min(max(y[2 * n + i], 0.0), 1.0)
+        p = P[i]
+        u = U[seg, i] + dt * US[seg, i]
+        out[2 * n + i] = thelen_rate(u, a, p[13], p[14], p[15])
+        aa = min(max(a, p[15]), 1.0)
+        vel, F = thelen_fiber(
+            lengths[i], aa, y[2 * n + m + i], p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7],
+            p[8], p[9], p[10], p[11], p[12],
+        )  # fmt: skip
+        out[2 * n + m + i] = vel
+        lengths_out[i], force_out[i] = lengths[i], F
+        for j in range(n):
+            Q[j] -= dl[i, j] * F
+    for j in range(n):
+        out[j] = v[j]
+        Q[j] -= h[j]
+    out[n : 2 * n] = _solve_spd(M, Q)
+    for i in range(y.size):
+        if not math.isfinite(out[i]):
+            out[:] = np.nan
+            return
+
+
+# --- the integrator -------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _rms(x: NDArray[np.float64], scale: NDArray[np.float64]) -> float:
+    s = 0.0
+    for i in range(x.size):
+        r = x[i] / scale[i]
+        s += r * r
+    return math.sqrt(s / x.size)
+
+
+@njit(cache=True, error_model="numpy")
+def initial_step(
+    t0: float,
+    y0: NDArray[np.float64],
+    f0: NDArray[np.float64],
+    span: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+    seg: int,
+    ct: NDArray[np.float64],
+    U: NDArray[np.float64],
+    US: NDArray[np.float64],
+    TQ: NDArray[np.float64],
+    TS: NDArray[np.float64],
+    tidx: NDArray[np.int64],
+    P: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+    force: NDArray[np.float64],
+) -> float:
+    """Hairer's initial step for order 4 over an interval ``span`` (SciPy's
+    ``select_initial_step``): one evaluation of the derivative."""
+    scale = atol + np.abs(y0) * rtol
+    d0, d1 = _rms(y0, scale), _rms(f0, scale)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    h0 = min(h0, span)
+    f1 = np.empty_like(y0)
+    derivative(t0 + h0, y0 + h0 * f0, seg, ct, U, US, TQ, TS, tidx, P, f1, lengths, force)
+    d2 = _rms(f1 - f0, scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+    return min(100.0 * h0, h1, span)
+
+
+@njit(cache=True, error_model="numpy")
+def integrate(
+    breaks: NDArray[np.float64],
+    segs: NDArray[np.int64],
+    rows: NDArray[np.int64],
+    k0: int,
+    k1: int,
+    y: NDArray[np.float64],
+    f: NDArray[np.float64],
+    h_abs: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+    ct: NDArray[np.float64],
+    U: NDArray[np.float64],
+    US: NDArray[np.float64],
+    TQ: NDArray[np.float64],
+    TS: NDArray[np.float64],
+    tidx: NDArray[np.int64],
+    P: NDArray[np.float64],
+    Y: NDArray[np.float64],
+    L: NDArray[np.float64],
+    F: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+    force: NDArray[np.float64],
+) -> tuple[int, int, float, int]:
+    """Dormand-Prince 5(4) from breakpoint ``k0`` to ``k1`` of ``breaks`` (s): on
+    [breaks[k], breaks[k+1]] the controls' sample interval is ``segs[k]``; at breakpoint k
+    with ``rows[k] >= 0`` the state goes to Y[rows[k]], the path lengths to L and the tendon
+    forces to F. ``y`` and ``f`` (the derivative at y, the first stage) are advanced in place,
+    ``lengths``/``force`` hold those of the last evaluation; ``h_abs`` is the proposed step.
+    Returns (status, the breakpoint reached, the next proposed step, evaluations)."""
+    n = y.size
+    K = np.empty((7, n))
+    y_new = np.empty(n)
+    scale = np.empty(n)
+    err = np.empty(n)
+    evaluations = 0
+    for k in range(k0, k1):
+        t, t_end, seg = breaks[k], breaks[k + 1], segs[k]
+        while t < t_end:
+            min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+            rejected = False
+            while True:
+                if h_abs < min_step:
+                    return STEP_TOO_SMALL, k, h_abs, evaluations
+                clipped = t + h_abs >= t_end
+                t_new = t_end if clipped else t + h_abs
+                h = t_new - t
+                K[0] = f
+                for s in range(1, 6):
+                    y_new[:] = y
+                    for j in range(s):
+                        y_new += h * _A[s, j] * K[j]
+                    derivative(
+                        t + _C[s] * h, y_new, seg, ct, U, US, TQ, TS, tidx, P, K[s], lengths,
+                        force,
+                    )  # fmt: skip
+                y_new[:] = y
+                for j in range(6):
+                    y_new += h * _B[j] * K[j]
+                derivative(t_new, y_new, seg, ct, U, US, TQ, TS, tidx, P, K[6], lengths, force)
+                evaluations += 6
+                err[:] = 0.0
+                for j in range(7):
+                    err += K[j] * _E[j]
+                err *= h
+                for i in range(n):
+                    scale[i] = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
+                norm = _rms(err, scale)
+                if norm < 1.0:
+                    factor = MAX_FACTOR if norm == 0 else min(MAX_FACTOR, SAFETY * norm**-0.2)
+                    if rejected:
+                        factor = min(1.0, factor)
+                    # a step cut short by the breakpoint keeps the size proposed before it
+                    h_abs = max(h * factor, h_abs) if clipped and not rejected else h * factor
+                    break
+                factor = SAFETY * norm**-0.2 if math.isfinite(norm) else MIN_FACTOR
+                h_abs = h * max(MIN_FACTOR, factor)
+                rejected = True
+            t = t_new
+            y[:] = y_new
+            f[:] = K[6]
+        r = rows[k + 1]
+        if r >= 0:
+            Y[r] = y
+            L[r] = lengths
+            F[r] = force
+    return OK, k1, h_abs, evaluations
+
+
+def run(
+    model: Model,
+    muscles: Sequence[Muscle],
+    ct: NDArray[np.float64],
+    U: NDArray[np.float64],
+    torque_samples: NDArray[np.float64] | None,
+    tidx: NDArray[np.intp],
+    y0: NDArray[np.float64],
+    out_t: NDArray[np.float64],
+    t1: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+    progress: Callable[[float], object] | None,
+) -> tuple[int, float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], int]:
+    """Integrate from ct[0] to t1 with output at ``out_t`` (in [ct[0], t1]): (status, the time
+    reached, Y (k, y), path lengths (k, m), tendon forces (k, m), evaluations)."""
+    coupling = linear_coupling(model)
+    assert coupling is not None  # (the caller checks)
+    _GEOMETRY.update(model=model, A=coupling[0], b=coupling[1])
+    P = pack_muscles(muscles)
+    m = len(muscles)
+    US = np.diff(U, axis=0) / np.diff(ct)[:, None]
+    if torque_samples is None:
+        TQ, TS = np.zeros((ct.size, 0)), np.zeros((ct.size - 1, 0))
+    else:
+        TQ = torque_samples
+        TS = np.diff(TQ, axis=0) / np.diff(ct)[:, None]
+    t0 = float(ct[0])
+    inner = ct[(ct > t0) & (ct < t1)]
+    breaks = np.unique(np.concatenate([[t0, t1], inner, out_t]))
+    segs = np.clip(np.searchsorted(ct, breaks[:-1], side="right") - 1, 0, ct.size - 2)
+    rows = np.full(breaks.size, -1, dtype=np.int64)
+    rows[np.searchsorted(breaks, out_t)] = np.arange(out_t.size)
+    Y = np.empty((out_t.size, y0.size))
+    L, F = np.empty((out_t.size, m)), np.empty((out_t.size, m))
+    y, f = y0.astype(float).copy(), np.empty(y0.size)
+    lengths, force = np.empty(m), np.empty(m)
+    args = (ct, U, US, TQ, TS, tidx.astype(np.int64), P)
+    derivative(t0, y, int(segs[0]), *args, f, lengths, force)
+    if rows[0] >= 0:
+        Y[rows[0]], L[rows[0]], F[rows[0]] = y, lengths, force
+    h = initial_step(t0, y, f, t1 - t0, rtol, atol, int(segs[0]), *args, lengths, force)
+    evaluations = 2
+    k = 0
+    while k < breaks.size - 1:
+        k1 = min(k + CHUNK, breaks.size - 1)
+        status, k, h, e = integrate(
+            breaks, segs, rows, k, k1, y, f, h, rtol, atol, *args, Y, L, F, lengths, force
+        )
+        evaluations += e
+        if progress is not None:
+            progress(float(breaks[k]))
+        if status != OK:
+            return status, float(breaks[k]), Y, L, F, evaluations
+    return OK, t1, Y, L, F, evaluations
