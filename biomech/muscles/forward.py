@@ -354,15 +354,12 @@ class _Chain:
 
 def compiled_applies(model: Model) -> str | None:
     """None when the compiled integrator applies to ``model`` (Thelen 2003 muscles, a linear
-    coupling or none), else what it does not apply to (for a message)."""
-    from biomech.muscles.forward_compiled import linear_coupling
+    coupling or none, no moving path points), else what it does not apply to (for a
+    message; :func:`biomech.muscles.forward_compiled.why_not`)."""
+    from biomech.muscles.forward_compiled import why_not
 
-    kinds = sorted({m.kind for m in _check_muscles(model)} - {"thelen2003"})
-    if kinds:
-        return f"{' and '.join(kinds)} muscles (only thelen2003)"
-    if linear_coupling(model) is None:
-        return "a nonlinear coupling of coordinates (only q_full = A q + b)"
-    return None
+    _check_muscles(model)
+    return why_not(model)
 
 
 def _simulate_compiled(

@@ -36,7 +36,8 @@ from numpy.typing import NDArray
 
 from biomech.muscles.activation import _constants, thelen_rate
 from biomech.muscles.musculotendon import thelen_fiber
-from biomech.muscles.path import Muscle
+from biomech.muscles.path import Muscle, _packing
+from biomech.muscles.path_packed import lengths_and_jacobians
 
 if TYPE_CHECKING:
     from biomech.models.model import Model
@@ -58,7 +59,7 @@ _E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 5
 #: step control: safety factor and the bounds of the step-size factor (SciPy's RK45)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 #: integration status codes
-OK, STEP_TOO_SMALL = 0, 1
+OK, STEP_TOO_SMALL, PATH_FAILED = 0, 1, 2
 #: breakpoints integrated per call of the compiled integrator (progress reported between)
 CHUNK = 64
 #: the columns of the muscle constants: ``Musculotendon.thelen_constants`` and the activation
@@ -106,32 +107,43 @@ def linear_coupling(model: Model) -> tuple[NDArray[np.float64], NDArray[np.float
 
 # --- the geometry: path lengths and Jacobians, mass matrix and bias forces -----------------
 
-#: the model and its linear coupling whose geometry ``_geometry`` evaluates
-_GEOMETRY: dict[str, Any] = {}
+#: the model, its linear coupling and the path bodies' frame ids whose kinematics and
+#: dynamics ``_tree`` evaluates
+_TREE: dict[str, Any] = {}
 
 
-def _python_geometry(
-    q: NDArray[np.float64], v: NDArray[np.float64]
-) -> tuple[NDArray[np.float64], ...]:
+def _python_tree(q: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
     import pinocchio as pin
 
-    from biomech.muscles.path import _evaluate
-
-    model, A, b = _GEOMETRY["model"], _GEOMETRY["A"], _GEOMETRY["b"]
-    lengths, dl = _evaluate(model, q, True)
+    model, A, b, frames = _TREE["model"], _TREE["A"], _TREE["b"], _TREE["frames"]
     qf, vf = A @ q + b, A @ v
-    M = pin.crba(model.pin, model.data, qf)
+    pm, data = model.pin, model.data
+    pin.computeJointJacobians(pm, data, qf)
+    nb = len(frames)
+    R, o, J = np.empty((nb, 3, 3)), np.empty((nb, 3)), np.empty((nb, 6, q.size))
+    for k, fid in enumerate(frames):
+        X = pin.updateFramePlacement(pm, data, fid)
+        R[k], o[k] = X.rotation, X.translation
+        J[k] = pin.getFrameJacobian(pm, data, fid, pin.LOCAL_WORLD_ALIGNED).reshape(6, -1) @ A
+    M = pin.crba(pm, data, qf)
     M = np.triu(M) + np.triu(M, 1).T
-    h = pin.nonLinearEffects(model.pin, model.data, qf, vf)
-    return lengths, np.ascontiguousarray(dl), A.T @ M @ A, A.T @ h
+    h = pin.nonLinearEffects(pm, data, qf, vf)
+    return R, o, J, np.ascontiguousarray(A.T @ M @ A), np.ascontiguousarray(A.T @ h)
 
 
 @njit(cache=True)
-def _geometry(q: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
-    """(l (m,), dl/dq (m, n), M (n, n), h (n,)) at (q, v)."""
-    with objmode(lengths="float64[:]", dl="float64[:,::1]", M="float64[:,::1]", h="float64[:]"):
-        lengths, dl, M, h = _python_geometry(q, v)
-    return lengths, dl, M, h
+def _tree(q: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """(R (nb, 3, 3), o (nb, 3), J (nb, 6, n), M (n, n), h (n,)) of the path bodies at
+    (q, v)."""
+    with objmode(
+        R="float64[:,:,::1]",
+        o="float64[:,::1]",
+        J="float64[:,:,::1]",
+        M="float64[:,::1]",
+        h="float64[::1]",
+    ):
+        R, o, J, M, h = _python_tree(q, v)
+    return R, o, J, M, h
 
 
 # --- the derivative -------------------------------------------------------------------------
@@ -176,15 +188,19 @@ def derivative(
     TS: NDArray[np.float64],
     tidx: NDArray[np.int64],
     P: NDArray[np.float64],
+    geo: tuple[Any, ...],
     out: NDArray[np.float64],
     lengths_out: NDArray[np.float64],
     force_out: NDArray[np.float64],
 ) -> None:
     """dy/dt at time t (s) into ``out``, with the controls on their sample interval ``seg``:
     u = U[seg] + (t - ct[seg]) US[seg] (US the slopes; TQ, TS the torques on the coordinates
-    ``tidx``); P the muscle constants (:func:`pack_muscles`). The path lengths and tendon
-    forces go to ``lengths_out`` and ``force_out``. A non-finite state or derivative gives
-    NaN (an explicit trial step that blew up: rejected by the error control)."""
+    ``tidx``); P the muscle constants (:func:`pack_muscles`); ``geo`` the packed paths, the
+    points' positions in their bodies, their (empty) derivatives and the failure record
+    (the path wrap that could not be computed, -1: none, and its segment's ends). The path
+    lengths and tendon forces go to ``lengths_out`` and ``force_out``. A non-finite state or
+    derivative gives NaN (an explicit trial step that blew up: rejected by the error
+    control)."""
     m = P.shape[0]
     n = (y.size - 2 * m) // 2
     for i in range(y.size):
@@ -192,7 +208,14 @@ def derivative(
             out[:] = np.nan
             return
     q, v = y[:n], y[n : 2 * n]
-    lengths, dl, M, h = _geometry(q, v)
+    paths, local, dlocal, failure, failure_ends = geo
+    R, o, J, M, h = _tree(q, v)
+    lengths, dl, failed, ends = lengths_and_jacobians(paths, R, o, J, q, local, dlocal)
+    if failed >= 0:
+        failure[0] = failed
+        failure_ends[:] = ends
+        out[:] = np.nan
+        return
     dt = t - ct[seg]
     Q = np.zeros(n)
     for k in range(tidx.size):
@@ -249,6 +272,7 @@ def initial_step(
     TS: NDArray[np.float64],
     tidx: NDArray[np.int64],
     P: NDArray[np.float64],
+    geo: tuple[Any, ...],
     lengths: NDArray[np.float64],
     force: NDArray[np.float64],
 ) -> float:
@@ -259,7 +283,7 @@ def initial_step(
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
     h0 = min(h0, span)
     f1 = np.empty_like(y0)
-    derivative(t0 + h0, y0 + h0 * f0, seg, ct, U, US, TQ, TS, tidx, P, f1, lengths, force)
+    derivative(t0 + h0, y0 + h0 * f0, seg, ct, U, US, TQ, TS, tidx, P, geo, f1, lengths, force)
     d2 = _rms(f1 - f0, scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
@@ -287,6 +311,7 @@ def integrate(
     TS: NDArray[np.float64],
     tidx: NDArray[np.int64],
     P: NDArray[np.float64],
+    geo: tuple[Any, ...],
     Y: NDArray[np.float64],
     L: NDArray[np.float64],
     F: NDArray[np.float64],
@@ -322,14 +347,18 @@ def integrate(
                     for j in range(s):
                         y_new += h * _A[s, j] * K[j]
                     derivative(
-                        t + _C[s] * h, y_new, seg, ct, U, US, TQ, TS, tidx, P, K[s], lengths,
-                        force,
+                        t + _C[s] * h, y_new, seg, ct, U, US, TQ, TS, tidx, P, geo, K[s],
+                        lengths, force,
                     )  # fmt: skip
+                    if geo[3][0] >= 0:
+                        return PATH_FAILED, k, h_abs, evaluations
                 y_new[:] = y
                 for j in range(6):
                     y_new += h * _B[j] * K[j]
-                derivative(t_new, y_new, seg, ct, U, US, TQ, TS, tidx, P, K[6], lengths, force)
+                derivative(t_new, y_new, seg, ct, U, US, TQ, TS, tidx, P, geo, K[6], lengths, force)
                 evaluations += 6
+                if geo[3][0] >= 0:
+                    return PATH_FAILED, k, h_abs, evaluations
                 err[:] = 0.0
                 for j in range(7):
                     err += K[j] * _E[j]
@@ -358,6 +387,47 @@ def integrate(
     return OK, k1, h_abs, evaluations
 
 
+def why_not(model: Model) -> str | None:
+    """None when the compiled chain applies to ``model`` (Thelen 2003 muscles, a linear
+    coupling or none, no moving path points and no conditional points on coupled
+    coordinates), else what it does not apply to (for a message)."""
+    kinds = sorted({m.kind for m in model.muscles} - {"thelen2003"})
+    if kinds:
+        return f"{' and '.join(kinds)} muscles (only thelen2003)"
+    if linear_coupling(model) is None:
+        return "a nonlinear coupling of coordinates (only q_full = A q + b)"
+    pk = _packing(model)
+    if pk.moving or pk.conditions:
+        return "moving path points or conditional points on coupled coordinates"
+    return None
+
+
+def chain_arrays(
+    model: Model,
+    muscles: Sequence[Muscle],
+    ct: NDArray[np.float64],
+    U: NDArray[np.float64],
+    torque_samples: NDArray[np.float64] | None,
+    tidx: NDArray[np.intp],
+) -> tuple[Any, ...]:
+    """The arguments of :func:`derivative` after (t, y, seg): the control times, excitation
+    samples and slopes, torque samples, slopes and coordinates, muscle constants and the
+    geometry; prepares ``_tree`` for ``model``."""
+    coupling = linear_coupling(model)
+    assert coupling is not None  # (the caller checks: why_not)
+    pk = _packing(model)
+    _TREE.update(model=model, A=coupling[0], b=coupling[1], frames=pk.frames)
+    US = np.diff(U, axis=0) / np.diff(ct)[:, None]
+    if torque_samples is None:
+        TQ, TS = np.zeros((ct.size, 0)), np.zeros((ct.size - 1, 0))
+    else:
+        TQ = np.ascontiguousarray(torque_samples, dtype=float)
+        TS = np.diff(TQ, axis=0) / np.diff(ct)[:, None]
+    local = np.ascontiguousarray(pk.locations, dtype=float)
+    geo = (pk.paths, local, np.zeros((0, 3, model.nv)), np.full(1, -1), np.zeros((2, 3)))
+    return ct, U, US, TQ, TS, tidx.astype(np.int64), pack_muscles(muscles), geo
+
+
 def run(
     model: Model,
     muscles: Sequence[Muscle],
@@ -373,18 +443,13 @@ def run(
     progress: Callable[[float], object] | None,
 ) -> tuple[int, float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], int]:
     """Integrate from ct[0] to t1 with output at ``out_t`` (in [ct[0], t1]): (status, the time
-    reached, Y (k, y), path lengths (k, m), tendon forces (k, m), evaluations)."""
-    coupling = linear_coupling(model)
-    assert coupling is not None  # (the caller checks)
-    _GEOMETRY.update(model=model, A=coupling[0], b=coupling[1])
-    P = pack_muscles(muscles)
+    reached, Y (k, y), path lengths (k, m), tendon forces (k, m), evaluations). A path wrap
+    that cannot be computed raises its error (as the path evaluation does)."""
+    from biomech.muscles.path import _failed
+
+    args = chain_arrays(model, muscles, ct, U, torque_samples, tidx)
+    failure, failure_ends = args[-1][3], args[-1][4]
     m = len(muscles)
-    US = np.diff(U, axis=0) / np.diff(ct)[:, None]
-    if torque_samples is None:
-        TQ, TS = np.zeros((ct.size, 0)), np.zeros((ct.size - 1, 0))
-    else:
-        TQ = torque_samples
-        TS = np.diff(TQ, axis=0) / np.diff(ct)[:, None]
     t0 = float(ct[0])
     inner = ct[(ct > t0) & (ct < t1)]
     breaks = np.unique(np.concatenate([[t0, t1], inner, out_t]))
@@ -395,14 +460,14 @@ def run(
     L, F = np.empty((out_t.size, m)), np.empty((out_t.size, m))
     y, f = y0.astype(float).copy(), np.empty(y0.size)
     lengths, force = np.empty(m), np.empty(m)
-    args = (ct, U, US, TQ, TS, tidx.astype(np.int64), P)
     derivative(t0, y, int(segs[0]), *args, f, lengths, force)
     if rows[0] >= 0:
         Y[rows[0]], L[rows[0]], F[rows[0]] = y, lengths, force
-    h = initial_step(t0, y, f, t1 - t0, rtol, atol, int(segs[0]), *args, lengths, force)
-    evaluations = 2
-    k = 0
-    while k < breaks.size - 1:
+    status, k, evaluations = OK, 0, 1
+    if failure[0] < 0:
+        h = initial_step(t0, y, f, t1 - t0, rtol, atol, int(segs[0]), *args, lengths, force)
+        evaluations += 1
+    while failure[0] < 0 and k < breaks.size - 1:
         k1 = min(k + CHUNK, breaks.size - 1)
         status, k, h, e = integrate(
             breaks, segs, rows, k, k1, y, f, h, rtol, atol, *args, Y, L, F, lengths, force
@@ -411,5 +476,7 @@ def run(
         if progress is not None:
             progress(float(breaks[k]))
         if status != OK:
-            return status, float(breaks[k]), Y, L, F, evaluations
-    return OK, t1, Y, L, F, evaluations
+            break
+    if failure[0] >= 0:
+        raise _failed(_packing(model), int(failure[0]), failure_ends)
+    return status, float(breaks[k]) if status != OK else t1, Y, L, F, evaluations
