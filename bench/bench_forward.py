@@ -7,7 +7,9 @@ from the first row of its states (arm26_states.sto). If biomech cannot compute t
 WrapEllipsoids, both run the model without those PathWraps (its cylinders stay). OpenSim: a
 PrescribedController of piecewise-linear functions and CoordinateActuators (optimal force 1 N m)
 for the reserves, Manager (Runge-Kutta-Merson) at each accuracy. biomech:
-``biomech.muscles.forward.simulate`` with each integrator and relative tolerance.
+``biomech.muscles.forward.simulate`` with each integrator and relative tolerance; the compiled
+integrator ("compiled") is compiled (or loaded from numba's cache) by a warm-up run first,
+timed and printed apart.
 
 Accuracy: the largest difference of the coordinates (rad, at 0.01 s output steps) from each
 tool's own reference run (OpenSim at accuracy 1e-10, biomech LSODA at rtol 1e-9); the two
@@ -33,6 +35,10 @@ DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "opensim"
 #: OpenSim's Manager accuracies and biomech's (method, rtol) settings timed
 OPENSIM_ACCURACIES = (1e-4, 1e-5, 1e-6, 1e-7)
 BIOMECH_SETTINGS = (
+    ("compiled", 1e-6),
+    ("compiled", 1e-7),
+    ("compiled", 1e-8),
+    ("compiled", 1e-9),
     ("LSODA", 1e-5),
     ("LSODA", 1e-6),
     ("LSODA", 1e-7),
@@ -118,6 +124,15 @@ def main() -> None:
         )  # fmt: skip
         return time.process_time() - start, sim.q, sim.evaluations
 
+    start = time.perf_counter()
+    simulate(
+        model, controls.time, exc, q0=q0, v0=v0, a0=a0, fiber_lengths=l0, torques=torques,
+        times=times[:3], t_end=times[2], method="compiled",
+    )  # fmt: skip
+    print(
+        f"warm-up of the compiled integrator (numba compiles or loads its cache): "
+        f"{time.perf_counter() - start:.2f} s wall"
+    )
     seconds, own, evaluations = run(REFERENCE_METHOD, REFERENCE_RTOL)
     print(
         f"biomech's reference: {REFERENCE_METHOD} rtol {REFERENCE_RTOL:g}, {seconds:.2f} s CPU, "

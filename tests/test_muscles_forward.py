@@ -98,7 +98,7 @@ def step_excitation():
 @pytest.mark.parametrize(
     ("kind", "method"),
     [("thelen2003", "LSODA"), ("thelen2003", "BDF"), ("thelen2003", "Radau"),
-     ("millard2012", "LSODA")],
+     ("thelen2003", "compiled"), ("millard2012", "LSODA")],
 )  # fmt: skip
 def test_isometric_step_matches_opensim_manager(kind, method, tmp_path):
     path = isometric_file(kind, tmp_path)
@@ -163,24 +163,27 @@ def cmc_run(model):
 def test_arm26_replay_matches_opensim_manager(tmp_path):
     """Arm26 (its cylinders; the ellipsoid wraps left out) driven by CMC's excitations and
     reserve torques: biomech and OpenSim's Manager from the same initial state integrate the
-    same equations, so they agree to their integrators' accuracy (rtol 1e-8, accuracy 1e-9)."""
+    same equations, so they agree to their integrators' accuracy (accuracy 1e-9 against
+    LSODA at rtol 1e-8 and the compiled Dormand-Prince, the default here, at rtol 1e-9)."""
     path = arm26_file(tmp_path, ellipsoids=False)
     model = read(path)
     controls, states, excitations, torques, (q0, v0, a0, l0) = cmc_run(model)
     times = states.time[states.time <= ARM26_REPLAY_S]
-    sim = simulate(
-        model, controls.time, excitations, q0=q0, v0=v0, a0=a0, fiber_lengths=l0,
-        t_end=times[-1], torques=torques, times=times, rtol=1e-8,
-    )  # fmt: skip
     ref = manager_run(
         path, controls.time, excitations, times, model.coordinate_names, q0, v0, a0, l0, torques
     )
     assert np.ptp(ref.q[:, 1]) > 0.05  # the elbow flexes
-    np.testing.assert_allclose(sim.q, ref.q, rtol=0, atol=FORWARD_Q_RAD)
-    np.testing.assert_allclose(sim.a, ref.a, rtol=0, atol=FORWARD_ACTIVATION)
-    np.testing.assert_allclose(sim.fiber_length, ref.fiber_length, rtol=0, atol=FORWARD_FIBER_M)
-    scale = np.max(np.abs(ref.force))
-    np.testing.assert_allclose(sim.force, ref.force, rtol=0, atol=FORWARD_FORCE_REL * scale)
+    for method, rtol in (("LSODA", 1e-8), (None, 1e-9)):
+        sim = simulate(
+            model, controls.time, excitations, q0=q0, v0=v0, a0=a0, fiber_lengths=l0,
+            t_end=times[-1], torques=torques, times=times, rtol=rtol, method=method,
+        )  # fmt: skip
+        assert sim.method == (method or "compiled")
+        np.testing.assert_allclose(sim.q, ref.q, rtol=0, atol=FORWARD_Q_RAD)
+        np.testing.assert_allclose(sim.a, ref.a, rtol=0, atol=FORWARD_ACTIVATION)
+        np.testing.assert_allclose(sim.fiber_length, ref.fiber_length, rtol=0, atol=FORWARD_FIBER_M)
+        scale = np.max(np.abs(ref.force))
+        np.testing.assert_allclose(sim.force, ref.force, rtol=0, atol=FORWARD_FORCE_REL * scale)
 
 
 def test_bad_controls_are_one_line_errors(tmp_path):
@@ -350,6 +353,7 @@ def test_gait_model_falls_as_in_opensim_manager(tmp_path):
     np.testing.assert_allclose(l0, ol, rtol=EQUILIBRIUM_REL)
     times = np.linspace(0.0, GAIT_FALL_S, 11)
     sim = simulate(model, t, excitations, times=times, fiber_lengths=l0, rtol=1e-8)
+    assert sim.method == "LSODA"  # the coupled knee is not linear: solve_ivp's chain
     ref = manager_run(path, t, excitations, times, model.coordinate_names, q0, v0, u0, l0)
     assert np.ptp(ref.q, axis=0).max() > 0.02  # it falls and the muscles turn the joints
     np.testing.assert_allclose(sim.q, ref.q, rtol=0, atol=FORWARD_Q_RAD)

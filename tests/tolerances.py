@@ -368,3 +368,9 @@ GAIT_KNEE_R = 0.5
 GRF_LEVER_R = 0.99
 GRF_LEVER_R_HIP = 0.7
 GRF_LEVER_RMS = 0.12
+#: the compiled forward chain's derivative vs the Python chain's (the same kernels; Cholesky
+#: against the inverse mass matrix), relative to each block's largest entry
+COMPILED_CHAIN_REL = 1e-12
+#: the compiled Dormand-Prince 5(4) vs SciPy's RK45 on one control interval (the same steps:
+#: the states agree to rounding accumulated over the steps)
+COMPILED_RK45_REL = 1e-10

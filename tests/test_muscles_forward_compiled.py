@@ -1,0 +1,114 @@
+"""The compiled forward chain (biomech.muscles.forward_compiled): its derivative against the
+Python chain's at random states, its integrator against SciPy's RK45 (the same scheme, error
+norm and step control: the same steps), and where it applies. Its agreement with OpenSim's
+Manager is in test_muscles_forward.py (the isometric step and the Arm26 replay)."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from biomech.errors import InvalidInputError
+from biomech.muscles import forward_compiled
+from biomech.muscles.forward import (
+    SPEED_SCALE,
+    _Chain,
+    _Excitations,
+    check_controls,
+    initial_fiber_lengths,
+    simulate,
+)
+from biomech.muscles.path import _evaluate
+from tests.osim_muscle import osim_cwd  # noqa: F401  (fixture)
+from tests.test_muscles_forward import (
+    arm26_file,
+    cmc_run,
+    computes_ellipsoids,
+    isometric_file,
+    read,
+    step_excitation,
+)
+from tests.tolerances import COMPILED_CHAIN_REL, COMPILED_RK45_REL
+
+pytestmark = pytest.mark.usefixtures("osim_cwd")
+
+
+@pytest.mark.parametrize("ellipsoids", [False, True])
+def test_compiled_derivative_is_the_chain(ellipsoids, tmp_path):
+    """Arm26 with CMC's excitations and reserve torques: at random states (activations also
+    a little outside [0, 1], fibres off equilibrium) and times, the compiled derivative, path
+    lengths and tendon forces equal the Python chain's."""
+    if ellipsoids and not computes_ellipsoids():
+        pytest.skip("biomech does not compute WrapEllipsoid")
+    model = read(arm26_file(tmp_path, ellipsoids=ellipsoids))
+    controls, _, excitations, torques, (q0, _, _, l0) = cmc_run(model)
+    tt, u = check_controls(model, controls.time, excitations)
+    tidx = np.arange(model.nv)
+    TQ = np.column_stack([torques[c] for c in model.coordinate_names])
+    chain = _Chain(model, _Excitations(tt, u), _Excitations(tt, TQ), tidx)
+    args = forward_compiled.chain_arrays(model, chain.muscles.muscles, tt, u, TQ, tidx)
+    n, m = model.nv, chain.m
+    rng = np.random.default_rng(7)
+    for _ in range(6):
+        q = q0 + rng.uniform(-0.2, 1.2, n)
+        a = rng.uniform(-0.05, 1.05, m)
+        y = np.concatenate([q, rng.normal(0, 2.0, n), a, l0 * rng.uniform(0.9, 1.1, m)])
+        t = float(rng.uniform(tt[0], tt[-1]))
+        seg = int(np.clip(np.searchsorted(tt, t, side="right") - 1, 0, tt.size - 2))
+        out, lengths, force = np.empty(y.size), np.empty(m), np.empty(m)
+        forward_compiled.derivative(t, y, seg, *args, out, lengths, force)
+        ref = chain(t, y)
+        for block in (
+            slice(0, n),
+            slice(n, 2 * n),
+            slice(2 * n, 2 * n + m),
+            slice(2 * n + m, None),
+        ):
+            scale = np.abs(ref[block]).max()
+            assert scale > 0
+            np.testing.assert_allclose(
+                out[block], ref[block], rtol=0, atol=COMPILED_CHAIN_REL * scale
+            )
+        l_ref = _evaluate(model, q, False)[0]
+        np.testing.assert_allclose(lengths, l_ref, rtol=COMPILED_CHAIN_REL)
+        F_ref = chain.muscles.fiber(l_ref, np.clip(a, 0.0, 1.0), y[2 * n + m :])[1]
+        np.testing.assert_allclose(force, F_ref, rtol=COMPILED_CHAIN_REL, atol=1e-9)
+
+
+def test_compiled_steps_are_scipys_rk45(tmp_path):
+    """On one control interval (a constant excitation) the compiled integrator takes SciPy's
+    RK45 steps: the same number of evaluations and the same final state; the progress it
+    reports rises to the end."""
+    model = read(isometric_file("thelen2003", tmp_path, insertion=(0.0, 0.03, 0.0)))
+    t, u = np.array([0.0, 0.08]), np.full(2, 0.4)
+    l0 = initial_fiber_lengths(model, model.neutral(), u[:1])
+    seen = []
+    sim = simulate(
+        model, t, {"unit": u}, times=t, rtol=1e-6, method="compiled", fiber_lengths=l0,
+        progress=seen.append,
+    )  # fmt: skip
+    tt, U = check_controls(model, t, {"unit": u})
+    chain = _Chain(model, _Excitations(tt, U), None, np.zeros(0, dtype=int))
+    y0 = np.concatenate([model.neutral(), [0.0], u[:1], l0])
+    scale = np.concatenate([[1.0], [SPEED_SCALE], [1.0], [model.muscles[0].unit.l_opt]])
+    ref = solve_ivp(chain, (0.0, 0.08), y0, method="RK45", rtol=1e-6, atol=1e-6 * scale)
+    assert ref.success and ref.t.size > 10  # many steps
+    assert sim.evaluations == ref.nfev
+    y1 = np.concatenate([sim.q[-1], sim.v[-1], sim.a[-1], sim.fiber_length[-1]])
+    np.testing.assert_allclose(y1, ref.y[:, -1], rtol=COMPILED_RK45_REL)
+    assert abs(sim.q[-1, 0]) > 0.01  # the lever turns
+    assert seen and seen[-1] == 0.08 and np.all(np.diff(seen) > 0)
+
+
+def test_where_the_compiled_integrator_applies(tmp_path):
+    """Millard 2012 muscles keep solve_ivp's chain (LSODA by default); asking for the compiled
+    integrator there is a one-line error saying why."""
+    model = read(isometric_file("millard2012", tmp_path))
+    t, u = step_excitation()
+    assert forward_compiled.why_not(model) == "millard2012 muscles (only thelen2003)"
+    with pytest.raises(
+        InvalidInputError, match=r"compiled integrator does not apply to millard2012 muscles"
+    ):
+        simulate(model, t, {"unit": u}, method="compiled")
+    thelen = read(isometric_file("thelen2003", tmp_path))
+    assert forward_compiled.why_not(thelen) is None
+    assert simulate(thelen, t, {"unit": u}, t_end=0.01).method == "compiled"
