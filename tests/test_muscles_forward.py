@@ -272,8 +272,9 @@ def test_arm26_replay_of_cmc_against_cmc_and_opensim_manager(tmp_path):
     times = states.time[states.time <= CMC_WINDOW_S]
     sim = simulate(
         model, controls.time, excitations, q0=q0, v0=v0, a0=a0, fiber_lengths=l0,
-        t_end=times[-1], torques=torques, times=times, rtol=1e-7,
+        t_end=times[-1], torques=torques, times=times,
     )  # fmt: skip
+    assert sim.method == "compiled"  # at its default rtol
     ref = manager_run(
         path, controls.time, excitations, times, model.coordinate_names, q0, v0, a0, l0, torques
     )

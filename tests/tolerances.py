@@ -50,7 +50,8 @@ ACTIVATION_REL = 1e-12
 #: 2003) and 1.3e-8 (Millard 2012) of the peak force
 FORWARD_FORCE_REL = 1e-4
 #: Arm26 replayed by biomech and by OpenSim's Manager from the same state (rtol 1e-8 against
-#: accuracy 1e-9): measured 7e-8 rad, 5e-8, 1e-8 m over 0.17 s
+#: accuracy 1e-9): measured 7e-8 rad, 5e-8, 1e-8 m over 0.17 s (the compiled integrator at
+#: rtol 1e-9: 6e-9 rad, 8.8e-8, 2.2e-9 m)
 FORWARD_Q_RAD = 1e-6
 FORWARD_ACTIVATION = 1e-6
 FORWARD_FIBER_M = 1e-7
@@ -58,7 +59,8 @@ FORWARD_FIBER_M = 1e-7
 #: differences of the whole chain, relative to each row's largest entry
 FORWARD_JACOBIAN_REL = 1e-4
 #: the same with all of Arm26's wraps over 0.3 s at rtol 1e-7: measured 3.1e-7 rad, 7.6e-7
-#: (activation), 2.4e-8 m
+#: (activation), 2.4e-8 m (LSODA); the compiled integrator at its default rtol 1e-8: 9.8e-7
+#: rad, 1.9e-6, 2.1e-8 m
 FORWARD_REPLAY_Q_RAD = 1e-5
 FORWARD_REPLAY_ACTIVATION = 5e-6
 #: Arm26 replaying CMC's excitations open loop vs CMC's own (closed-loop) states, over

@@ -69,6 +69,10 @@ METHOD = "LSODA"
 #: replaying CMC's excitations 1e-7 keeps within 6e-7 rad of the converged motion until a jump
 #: of BIClong's path length, whose outcome depends on errors of ~1e-5 rad (1e-6: 1.5e-5 rad)
 RTOL = 1e-7
+#: default relative tolerance of the compiled integrator: its explicit steps across the kink of
+#: the activation rate at u = a make activation errors of ~6e-6 at 1e-7 on that replay (1e-8:
+#: 2.4e-5 rad over the run, against 1.2e-4 at 1e-7), and its steps are cheap
+RTOL_COMPILED = 1e-8
 #: speed scale of the absolute tolerance (rad/s or m/s)
 SPEED_SCALE = 10.0
 #: finite-difference step of the Jacobian, relative (q, v) and of the muscle states
@@ -429,7 +433,7 @@ def simulate(
     torques: Mapping[str, ArrayLike] | None = None,
     times: ArrayLike | None = None,
     method: str | None = None,
-    rtol: float = RTOL,
+    rtol: float | None = None,
     progress: Callable[[float], object] | None = None,
 ) -> Simulation:
     """Integrate the muscle-driven motion of ``model`` (read from an OpenSim file, with
@@ -453,7 +457,8 @@ def simulate(
             and t_end).
         method: one of ``METHODS``; default ``"compiled"`` where it applies
             (:func:`compiled_applies`), else ``METHOD`` (LSODA).
-        rtol: relative tolerance of the integrator (absolute: module constants).
+        rtol: relative tolerance of the integrator (absolute: module constants); default
+            ``RTOL_COMPILED`` for the compiled integrator, ``RTOL`` for the others.
         progress: called with the simulated time at every evaluation of the derivative.
     """
     tt, u = check_controls(model, t, excitations)
@@ -466,6 +471,8 @@ def simulate(
         method = COMPILED if why is None else METHOD
     elif method == COMPILED and why is not None:
         raise InvalidInputError(f"the compiled integrator does not apply to {why}")
+    if rtol is None:
+        rtol = RTOL_COMPILED if method == COMPILED else RTOL
     if not (np.isfinite(rtol) and 1e-13 <= rtol <= 1e-2):
         raise InvalidInputError(f"rtol must be in [1e-13, 1e-2], got {rtol}")
     t0 = float(tt[0])

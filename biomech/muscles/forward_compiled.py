@@ -343,27 +343,31 @@ def integrate(
                 h = t_new - t
                 K[0] = f
                 for s in range(1, 6):
-                    y_new[:] = y
-                    for j in range(s):
-                        y_new += h * _A[s, j] * K[j]
+                    for i in range(n):
+                        acc = 0.0
+                        for j in range(s):
+                            acc += _A[s, j] * K[j, i]
+                        y_new[i] = y[i] + h * acc
                     derivative(
                         t + _C[s] * h, y_new, seg, ct, U, US, TQ, TS, tidx, P, geo, K[s],
                         lengths, force,
                     )  # fmt: skip
                     if geo[3][0] >= 0:
                         return PATH_FAILED, k, h_abs, evaluations
-                y_new[:] = y
-                for j in range(6):
-                    y_new += h * _B[j] * K[j]
+                for i in range(n):
+                    acc = 0.0
+                    for j in range(6):
+                        acc += _B[j] * K[j, i]
+                    y_new[i] = y[i] + h * acc
                 derivative(t_new, y_new, seg, ct, U, US, TQ, TS, tidx, P, geo, K[6], lengths, force)
                 evaluations += 6
                 if geo[3][0] >= 0:
                     return PATH_FAILED, k, h_abs, evaluations
-                err[:] = 0.0
-                for j in range(7):
-                    err += K[j] * _E[j]
-                err *= h
                 for i in range(n):
+                    acc = 0.0
+                    for j in range(7):
+                        acc += K[j, i] * _E[j]
+                    err[i] = acc * h
                     scale[i] = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
                 norm = _rms(err, scale)
                 if norm < 1.0:

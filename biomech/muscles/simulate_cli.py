@@ -73,7 +73,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--rtol",
         type=float,
         default=None,
-        help="relative tolerance of the integrator (default 1e-7)",
+        help="relative tolerance of the integrator (default 1e-8 for the compiled integrator, "
+        "1e-7 for SciPy's LSODA where it does not apply)",
     )
     p.set_defaults(func=run)
 
@@ -192,7 +193,7 @@ def run(args: argparse.Namespace) -> int:
     from biomech.errors import URDFWarning
     from biomech.io.storage import read_storage, write_csv, write_storage
     from biomech.muscles.animation import write_html
-    from biomech.muscles.forward import RTOL, check_controls, simulate
+    from biomech.muscles.forward import check_controls, simulate
     from biomech.opensim import UnmodelledWarning, read
 
     check_dir(args.out)  # the output policy, before anything is read
@@ -235,7 +236,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         sim = simulate(
             model, controls.time, exc, t_end=t1, torques=torques or None, times=times,
-            rtol=RTOL if args.rtol is None else args.rtol, progress=progress,
+            rtol=args.rtol, progress=progress,
             q0=initial.get("q0"), v0=initial.get("v0"), a0=initial.get("a0"),
             fiber_lengths=initial.get("fiber_lengths"),
         )  # fmt: skip
