@@ -31,9 +31,11 @@ from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numba import njit, objmode
+from numba import njit
 from numpy.typing import NDArray
 
+from biomech import tree
+from biomech.errors import UnsupportedFeatureError
 from biomech.muscles.activation import _constants, thelen_rate
 from biomech.muscles.musculotendon import thelen_fiber
 from biomech.muscles.path import Muscle, _packing
@@ -105,44 +107,40 @@ def linear_coupling(model: Model) -> tuple[NDArray[np.float64], NDArray[np.float
     return A, b
 
 
-# --- the geometry: path lengths and Jacobians, mass matrix and bias forces -----------------
-
-#: the model, its linear coupling and the path bodies' frame ids whose kinematics and
-#: dynamics ``_tree`` evaluates
-_TREE: dict[str, Any] = {}
-
-
-def _python_tree(q: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
-    import pinocchio as pin
-
-    model, A, b, frames = _TREE["model"], _TREE["A"], _TREE["b"], _TREE["frames"]
-    qf, vf = A @ q + b, A @ v
-    pm, data = model.pin, model.data
-    pin.computeJointJacobians(pm, data, qf)
-    nb = len(frames)
-    R, o, J = np.empty((nb, 3, 3)), np.empty((nb, 3)), np.empty((nb, 6, q.size))
-    for k, fid in enumerate(frames):
-        X = pin.updateFramePlacement(pm, data, fid)
-        R[k], o[k] = X.rotation, X.translation
-        J[k] = pin.getFrameJacobian(pm, data, fid, pin.LOCAL_WORLD_ALIGNED).reshape(6, -1) @ A
-    M = pin.crba(pm, data, qf)
-    M = np.triu(M) + np.triu(M, 1).T
-    h = pin.nonLinearEffects(pm, data, qf, vf)
-    return R, o, J, np.ascontiguousarray(A.T @ M @ A), np.ascontiguousarray(A.T @ h)
+# --- the tree: placements and Jacobians of the path bodies, mass matrix and bias forces ----
 
 
 @njit(cache=True)
-def _tree(q: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+def _tree(
+    q: NDArray[np.float64], v: NDArray[np.float64], geo: tuple[Any, ...]
+) -> tuple[NDArray[np.float64], ...]:
     """(R (nb, 3, 3), o (nb, 3), J (nb, 6, n), M (n, n), h (n,)) of the path bodies at
-    (q, v)."""
-    with objmode(
-        R="float64[:,:,::1]",
-        o="float64[:,::1]",
-        J="float64[:,:,::1]",
-        M="float64[:,::1]",
-        h="float64[::1]",
-    ):
-        R, o, J, M, h = _python_tree(q, v)
+    (q, v) through the linear coupling q_full = A q + b: J = J_full A, M = A^T M_full A,
+    h = A^T h_full(A q + b, A v) (:mod:`biomech.tree`'s kernels on the full model)."""
+    ints, reals, gravity, armature, frame_joint, frame_placement, A, b = geo[5:]
+    nf, n = A.shape
+    qf, vf = b.copy(), np.zeros(nf)
+    for i in range(nf):
+        for k in range(n):
+            qf[i] += A[i, k] * q[k]
+            vf[i] += A[i, k] * v[k]
+    R, o, Jf = tree.placements_jacobians(ints, reals, qf, frame_joint, frame_placement)
+    Mf = tree.crba(ints, reals, armature, qf)
+    hf = tree.nle(ints, reals, gravity, qf, vf)
+    nb = R.shape[0]
+    J = np.zeros((nb, 6, n))
+    M, h = np.zeros((n, n)), np.zeros(n)
+    for i in range(nf):
+        for k in range(n):
+            if A[i, k] == 0.0:
+                continue
+            for f in range(nb):
+                for r in range(6):
+                    J[f, r, k] += Jf[f, r, i] * A[i, k]
+            h[k] += A[i, k] * hf[i]
+            for j in range(nf):
+                for c in range(n):
+                    M[k, c] += A[i, k] * Mf[i, j] * A[j, c]
     return R, o, J, M, h
 
 
@@ -208,8 +206,8 @@ def derivative(
             out[:] = np.nan
             return
     q, v = y[:n], y[n : 2 * n]
-    paths, local, dlocal, failure, failure_ends = geo
-    R, o, J, M, h = _tree(q, v)
+    paths, local, dlocal, failure, failure_ends = geo[:5]
+    R, o, J, M, h = _tree(q, v, geo)
     lengths, dl, failed, ends = lengths_and_jacobians(paths, R, o, J, q, local, dlocal)
     if failed >= 0:
         failure[0] = failed
@@ -403,6 +401,10 @@ def why_not(model: Model) -> str | None:
     pk = _packing(model)
     if pk.moving or pk.conditions:
         return "moving path points or conditional points on coupled coordinates"
+    try:
+        tree.pack(model.pin)
+    except UnsupportedFeatureError as e:
+        return str(e)
     return None
 
 
@@ -420,7 +422,7 @@ def chain_arrays(
     coupling = linear_coupling(model)
     assert coupling is not None  # (the caller checks: why_not)
     pk = _packing(model)
-    _TREE.update(model=model, A=coupling[0], b=coupling[1], frames=pk.frames)
+    tr = tree.pack(model.pin)
     US = np.diff(U, axis=0) / np.diff(ct)[:, None]
     if torque_samples is None:
         TQ, TS = np.zeros((ct.size, 0)), np.zeros((ct.size - 1, 0))
@@ -428,7 +430,10 @@ def chain_arrays(
         TQ = np.ascontiguousarray(torque_samples, dtype=float)
         TS = np.diff(TQ, axis=0) / np.diff(ct)[:, None]
     local = np.ascontiguousarray(pk.locations, dtype=float)
-    geo = (pk.paths, local, np.zeros((0, 3, model.nv)), np.full(1, -1), np.zeros((2, 3)))
+    geo = (
+        pk.paths, local, np.zeros((0, 3, model.nv)), np.full(1, -1), np.zeros((2, 3)),
+        tr.ints, tr.reals, tr.gravity, tr.armature, *tr.frames(pk.bodies), *coupling,
+    )  # fmt: skip
     return ct, U, US, TQ, TS, tidx.astype(np.int64), pack_muscles(muscles), geo
 
 
