@@ -55,7 +55,7 @@ def test_compiled_derivative_is_the_chain(ellipsoids, tmp_path):
         t = float(rng.uniform(tt[0], tt[-1]))
         seg = int(np.clip(np.searchsorted(tt, t, side="right") - 1, 0, tt.size - 2))
         out, lengths, force = np.empty(y.size), np.empty(m), np.empty(m)
-        forward_compiled.derivative(t, y, seg, *args, out, lengths, force)
+        forward_compiled.derivative(t, y, seg, args, out, lengths, force)
         ref = chain(t, y)
         for block in (
             slice(0, n),

@@ -179,26 +179,20 @@ def derivative(
     t: float,
     y: NDArray[np.float64],
     seg: int,
-    ct: NDArray[np.float64],
-    U: NDArray[np.float64],
-    US: NDArray[np.float64],
-    TQ: NDArray[np.float64],
-    TS: NDArray[np.float64],
-    tidx: NDArray[np.int64],
-    P: NDArray[np.float64],
-    geo: tuple[Any, ...],
+    chain: tuple[Any, ...],
     out: NDArray[np.float64],
     lengths_out: NDArray[np.float64],
     force_out: NDArray[np.float64],
 ) -> None:
     """dy/dt at time t (s) into ``out``, with the controls on their sample interval ``seg``:
-    u = U[seg] + (t - ct[seg]) US[seg] (US the slopes; TQ, TS the torques on the coordinates
-    ``tidx``); P the muscle constants (:func:`pack_muscles`); ``geo`` the packed paths, the
-    points' positions in their bodies, their (empty) derivatives and the failure record
-    (the path wrap that could not be computed, -1: none, and its segment's ends). The path
-    lengths and tendon forces go to ``lengths_out`` and ``force_out``. A non-finite state or
+    u = U[seg] + (t - ct[seg]) US[seg] (``chain`` = (ct, U, US, TQ, TS, tidx, P, geo) of
+    :func:`chain_arrays`: US the slopes; TQ, TS the torques on the coordinates ``tidx``; P
+    the muscle constants, :func:`pack_muscles`; a path wrap that cannot be computed goes to
+    geo's failure record, its index and its segment's ends). The path lengths and tendon
+    forces go to ``lengths_out`` and ``force_out``. A non-finite state or
     derivative gives NaN (an explicit trial step that blew up: rejected by the error
     control)."""
+    ct, U, US, TQ, TS, tidx, P, geo = chain
     m = P.shape[0]
     n = (y.size - 2 * m) // 2
     for i in range(y.size):
@@ -263,14 +257,7 @@ def initial_step(
     rtol: float,
     atol: NDArray[np.float64],
     seg: int,
-    ct: NDArray[np.float64],
-    U: NDArray[np.float64],
-    US: NDArray[np.float64],
-    TQ: NDArray[np.float64],
-    TS: NDArray[np.float64],
-    tidx: NDArray[np.int64],
-    P: NDArray[np.float64],
-    geo: tuple[Any, ...],
+    chain: tuple[Any, ...],
     lengths: NDArray[np.float64],
     force: NDArray[np.float64],
 ) -> float:
@@ -281,7 +268,7 @@ def initial_step(
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
     h0 = min(h0, span)
     f1 = np.empty_like(y0)
-    derivative(t0 + h0, y0 + h0 * f0, seg, ct, U, US, TQ, TS, tidx, P, geo, f1, lengths, force)
+    derivative(t0 + h0, y0 + h0 * f0, seg, chain, f1, lengths, force)
     d2 = _rms(f1 - f0, scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
@@ -302,14 +289,7 @@ def integrate(
     h_abs: float,
     rtol: float,
     atol: NDArray[np.float64],
-    ct: NDArray[np.float64],
-    U: NDArray[np.float64],
-    US: NDArray[np.float64],
-    TQ: NDArray[np.float64],
-    TS: NDArray[np.float64],
-    tidx: NDArray[np.int64],
-    P: NDArray[np.float64],
-    geo: tuple[Any, ...],
+    chain: tuple[Any, ...],
     Y: NDArray[np.float64],
     L: NDArray[np.float64],
     F: NDArray[np.float64],
@@ -323,6 +303,7 @@ def integrate(
     ``lengths``/``force`` hold those of the last evaluation; ``h_abs`` is the proposed step.
     Returns (status, the breakpoint reached, the next proposed step, evaluations)."""
     n = y.size
+    failure = chain[7][3]
     K = np.empty((7, n))
     y_new = np.empty(n)
     scale = np.empty(n)
@@ -347,19 +328,19 @@ def integrate(
                             acc += _A[s, j] * K[j, i]
                         y_new[i] = y[i] + h * acc
                     derivative(
-                        t + _C[s] * h, y_new, seg, ct, U, US, TQ, TS, tidx, P, geo, K[s],
+                        t + _C[s] * h, y_new, seg, chain, K[s],
                         lengths, force,
                     )  # fmt: skip
-                    if geo[3][0] >= 0:
+                    if failure[0] >= 0:
                         return PATH_FAILED, k, h_abs, evaluations
                 for i in range(n):
                     acc = 0.0
                     for j in range(6):
                         acc += _B[j] * K[j, i]
                     y_new[i] = y[i] + h * acc
-                derivative(t_new, y_new, seg, ct, U, US, TQ, TS, tidx, P, geo, K[6], lengths, force)
+                derivative(t_new, y_new, seg, chain, K[6], lengths, force)
                 evaluations += 6
-                if geo[3][0] >= 0:
+                if failure[0] >= 0:
                     return PATH_FAILED, k, h_abs, evaluations
                 for i in range(n):
                     acc = 0.0
@@ -393,7 +374,7 @@ def why_not(model: Model) -> str | None:
     """None when the compiled chain applies to ``model`` (Thelen 2003 muscles, a linear
     coupling or none, no moving path points and no conditional points on coupled
     coordinates), else what it does not apply to (for a message)."""
-    kinds = sorted({m.kind for m in model.muscles} - {"thelen2003"})
+    kinds = sorted({m.kind for m in model.muscles or ()} - {"thelen2003"})
     if kinds:
         return f"{' and '.join(kinds)} muscles (only thelen2003)"
     if linear_coupling(model) is None:
@@ -416,9 +397,10 @@ def chain_arrays(
     torque_samples: NDArray[np.float64] | None,
     tidx: NDArray[np.intp],
 ) -> tuple[Any, ...]:
-    """The arguments of :func:`derivative` after (t, y, seg): the control times, excitation
-    samples and slopes, torque samples, slopes and coordinates, muscle constants and the
-    geometry; prepares ``_tree`` for ``model``."""
+    """The ``chain`` argument of :func:`derivative`: (control times, excitation samples and
+    slopes, torque samples, slopes and coordinates, muscle constants, geometry: the packed
+    paths, the points' positions in their bodies, their (empty) derivatives, the failure
+    record, the packed tree, the path bodies' frames in it and the linear coupling A, b)."""
     coupling = linear_coupling(model)
     assert coupling is not None  # (the caller checks: why_not)
     pk = _packing(model)
@@ -469,17 +451,17 @@ def run(
     L, F = np.empty((out_t.size, m)), np.empty((out_t.size, m))
     y, f = y0.astype(float).copy(), np.empty(y0.size)
     lengths, force = np.empty(m), np.empty(m)
-    derivative(t0, y, int(segs[0]), *args, f, lengths, force)
+    derivative(t0, y, int(segs[0]), args, f, lengths, force)
     if rows[0] >= 0:
         Y[rows[0]], L[rows[0]], F[rows[0]] = y, lengths, force
     status, k, evaluations = OK, 0, 1
     if failure[0] < 0:
-        h = initial_step(t0, y, f, t1 - t0, rtol, atol, int(segs[0]), *args, lengths, force)
+        h = initial_step(t0, y, f, t1 - t0, rtol, atol, int(segs[0]), args, lengths, force)
         evaluations += 1
     while failure[0] < 0 and k < breaks.size - 1:
         k1 = min(k + CHUNK, breaks.size - 1)
         status, k, h, e = integrate(
-            breaks, segs, rows, k, k1, y, f, h, rtol, atol, *args, Y, L, F, lengths, force
+            breaks, segs, rows, k, k1, y, f, h, rtol, atol, args, Y, L, F, lengths, force
         )
         evaluations += e
         if progress is not None:
