@@ -35,6 +35,7 @@ DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "opensim"
 #: OpenSim's Manager accuracies and biomech's (method, rtol) settings timed
 OPENSIM_ACCURACIES = (1e-4, 1e-5, 1e-6, 1e-7)
 BIOMECH_SETTINGS = (
+    ("compiled", 1e-5),
     ("compiled", 1e-6),
     ("compiled", 1e-7),
     ("compiled", 1e-8),
