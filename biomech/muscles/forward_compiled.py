@@ -300,22 +300,36 @@ def integrate(
     [breaks[k], breaks[k+1]] the controls' sample interval is ``segs[k]``; at breakpoint k
     with ``rows[k] >= 0`` the state goes to Y[rows[k]], the path lengths to L and the tendon
     forces to F. ``y`` and ``f`` (the derivative at y, the first stage) are advanced in place,
-    ``lengths``/``force`` hold those of the last evaluation; ``h_abs`` is the proposed step.
+    ``lengths``/``force`` hold those of the last evaluation; ``h_abs`` is the proposed step,
+    0 at the start (k0 = 0): then f, the outputs at breaks[0] and the initial step come first
+    (one compiled entry point: numba compiles the whole chain into each).
     Returns (status, the breakpoint reached, the next proposed step, evaluations)."""
     n = y.size
     failure = chain[7][3]
+    evaluations = 0
+    if h_abs == 0.0:
+        derivative(breaks[0], y, segs[0], chain, f, lengths, force)
+        evaluations += 1
+        if failure[0] >= 0:
+            return PATH_FAILED, k0, h_abs, evaluations
+        if rows[0] >= 0:
+            Y[rows[0]], L[rows[0]], F[rows[0]] = y, lengths, force
+        span = breaks[breaks.size - 1] - breaks[0]
+        h_abs = initial_step(breaks[0], y, f, span, rtol, atol, segs[0], chain, lengths, force)
+        evaluations += 1
+        if failure[0] >= 0:
+            return PATH_FAILED, k0, h_abs, evaluations
     K = np.empty((7, n))
     y_new = np.empty(n)
     scale = np.empty(n)
     err = np.empty(n)
-    evaluations = 0
     for k in range(k0, k1):
         t, t_end, seg = breaks[k], breaks[k + 1], segs[k]
         while t < t_end:
             min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
             rejected = False
             while True:
-                if h_abs < min_step:
+                if not h_abs >= min_step:  # (also a NaN step from a non-finite start)
                     return STEP_TOO_SMALL, k, h_abs, evaluations
                 clipped = t + h_abs >= t_end
                 t_new = t_end if clipped else t + h_abs
@@ -451,14 +465,8 @@ def run(
     L, F = np.empty((out_t.size, m)), np.empty((out_t.size, m))
     y, f = y0.astype(float).copy(), np.empty(y0.size)
     lengths, force = np.empty(m), np.empty(m)
-    derivative(t0, y, int(segs[0]), args, f, lengths, force)
-    if rows[0] >= 0:
-        Y[rows[0]], L[rows[0]], F[rows[0]] = y, lengths, force
-    status, k, evaluations = OK, 0, 1
-    if failure[0] < 0:
-        h = initial_step(t0, y, f, t1 - t0, rtol, atol, int(segs[0]), args, lengths, force)
-        evaluations += 1
-    while failure[0] < 0 and k < breaks.size - 1:
+    status, k, evaluations, h = OK, 0, 0, 0.0
+    while k < breaks.size - 1:
         k1 = min(k + CHUNK, breaks.size - 1)
         status, k, h, e = integrate(
             breaks, segs, rows, k, k1, y, f, h, rtol, atol, args, Y, L, F, lengths, force
@@ -468,6 +476,6 @@ def run(
             progress(float(breaks[k]))
         if status != OK:
             break
-    if failure[0] >= 0:
+    if status == PATH_FAILED:
         raise _failed(_packing(model), int(failure[0]), failure_ends)
     return status, float(breaks[k]) if status != OK else t1, Y, L, F, evaluations
