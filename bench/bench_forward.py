@@ -17,13 +17,15 @@ references are compared too. Time: process CPU time of the integration (s); the
 real-time factor is simulated seconds per CPU second.
 
     python -m bench.bench_forward        (from the checkout root; OpenSim's log goes to a
-                                          temporary folder)
+                                          temporary folder; --cylinders: Arm26 without its
+                                          ellipsoid wraps, for both tools)
 """
 
 from __future__ import annotations
 
 import os
 import re
+import sys
 import tempfile
 import time
 import warnings
@@ -56,8 +58,9 @@ AGREE_S = 0.7
 OUTPUT_DT = 0.01
 
 
-def model_file(folder: Path) -> tuple[Path, bool]:
-    """Arm26 as biomech reads it: (file, whether its ellipsoid wraps are kept)."""
+def model_file(folder: Path, cylinders: bool = False) -> tuple[Path, bool]:
+    """Arm26 as biomech reads it: (file, whether its ellipsoid wraps are kept); ``cylinders``:
+    without its ellipsoid wraps in any case."""
     import biomech.opensim
     from biomech.muscles import path_lengths
     from biomech.muscles.path import PathError
@@ -68,31 +71,34 @@ def model_file(folder: Path) -> tuple[Path, bool]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model = biomech.opensim.read(path)
-    try:
-        path_lengths(model, model.neutral())
-        return path, True
-    except PathError:  # a wrap surface biomech does not compute
-        names = re.findall(r'<WrapEllipsoid name="([^"]+)"', text)
-        over = "|".join(map(re.escape, names))
-        text = re.sub(
-            rf'<PathWrap name="[^"]*">(?:(?!</PathWrap>).)*?<wrap_object>({over})</wrap_object>'
-            r".*?</PathWrap>",
-            "",
-            text,
-            flags=re.S,
-        )
-        path.write_text(text)
-        return path, False
+    if not cylinders:
+        try:
+            path_lengths(model, model.neutral())
+            return path, True
+        except PathError:  # a wrap surface biomech does not compute
+            pass
+    names = re.findall(r'<WrapEllipsoid name="([^"]+)"', text)
+    over = "|".join(map(re.escape, names))
+    text = re.sub(
+        rf'<PathWrap name="[^"]*">(?:(?!</PathWrap>).)*?<wrap_object>({over})</wrap_object>'
+        r".*?</PathWrap>",
+        "",
+        text,
+        flags=re.S,
+    )
+    path.write_text(text)
+    return path, False
 
 
 def main() -> None:
+    cylinders = "--cylinders" in sys.argv[1:]
     os.chdir(tempfile.mkdtemp(prefix="bench_forward_"))
     import biomech.opensim
     from biomech.io.storage import read_storage
     from biomech.muscles.forward import simulate
     from tests.osim_forward import manager_run
 
-    path, ellipsoids = model_file(Path("."))
+    path, ellipsoids = model_file(Path("."), cylinders)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model = biomech.opensim.read(path)

@@ -16,12 +16,14 @@ The integrator is Dormand-Prince 5(4) (the scheme, error norm and step control o
 ``RK45``: the RMS norm of the embedded error over atol + rtol max(|y_n|, |y_n+1|), safety 0.9,
 step factors in [0.2, 10], the exponent -1/5, Hairer's initial step), explicit like OpenSim's
 Runge-Kutta-Merson. It integrates segment by segment between the control sample times and the
-output times: the excitations and torques are piecewise linear with a kink every ~2 ms, a step
-across a kink is rejected or shortened by the error control, so every step ends at the next
-breakpoint at the latest, and the outputs fall on step ends (no interpolation). The derivative
-is continuous across a kink (only its time derivative jumps), so the last stage of one segment
-is the first of the next (first-same-as-last) and a step size clipped to a breakpoint does not
-shrink the next one.
+output times: the excitations and torques are piecewise linear with a kink every ~2 ms, and a
+step across a kink has a low-order local error (the time derivative of the excitation jumps)
+that the error control answers with rejected and shortened steps, so every step ends at the
+next breakpoint at the latest (on Arm26 at rtol 1e-7: 6704 evaluations and 1.4e-6 rad from the
+converged motion, against 6950 and 6.9e-5 rad across the kinks), and the outputs fall on step
+ends (no interpolation). The derivative is continuous across a kink, so the last stage of one
+segment is the first of the next (first-same-as-last) and a step size clipped to a breakpoint
+does not shrink the next one.
 """
 
 from __future__ import annotations
