@@ -112,3 +112,79 @@ def test_where_the_compiled_integrator_applies(tmp_path):
     thelen = read(isometric_file("thelen2003", tmp_path))
     assert forward_compiled.why_not(thelen) is None
     assert simulate(thelen, t, {"unit": u}, t_end=0.01).method == "compiled"
+
+
+def coupled_file(folder) -> str:
+    """Two pin joints in series, the second coupled to the first by a LinearFunction
+    (q2 = 0.5 q1 + 0.2, a CoordinateCouplerConstraint), one Thelen 2003 muscle from the ground
+    across both to the second body: a linear coupling with A != I and b != 0."""
+    import opensim as osim
+
+    model = osim.Model()
+    model.setName("coupled")
+    bodies = []
+    parent = model.getGround()
+    for k in range(2):
+        body = osim.Body(f"link{k}", 1.0, osim.Vec3(0.1, 0, 0), osim.Inertia(0.01, 0.01, 0.01))
+        model.addBody(body)
+        at = osim.Vec3(0.0 if k == 0 else 0.2, 0, 0)
+        joint = osim.PinJoint(f"pin{k}", parent, at, osim.Vec3(0), body, osim.Vec3(0),
+                              osim.Vec3(0))  # fmt: skip
+        joint.upd_coordinates(0).setName(f"q{k}")
+        model.addJoint(joint)
+        bodies.append(body)
+        parent = body
+    coupler = osim.CoordinateCouplerConstraint()
+    coupler.setName("coupler")
+    independent = osim.ArrayStr()
+    independent.append("q0")
+    coupler.setIndependentCoordinateNames(independent)
+    coupler.setDependentCoordinateName("q1")
+    coefficients = osim.ArrayDouble()
+    coefficients.append(0.5)
+    coefficients.append(0.2)
+    coupler.setFunction(osim.LinearFunction(coefficients))
+    model.addConstraint(coupler)
+    muscle = osim.Thelen2003Muscle("unit", 300.0, 0.1, 0.15, 0.1)
+    muscle.addNewPathPoint("origin", model.getGround(), osim.Vec3(0.05, 0.2, 0))
+    muscle.addNewPathPoint("insertion", bodies[1], osim.Vec3(0.1, 0.02, 0))
+    model.addForce(muscle)
+    model.finalizeConnections()
+    path = folder / "coupled.osim"
+    model.printToXML(str(path))
+    return str(path)
+
+
+def test_a_linear_coupling_in_the_compiled_chain(tmp_path):
+    """q_full = A q + b with A != I: the compiled derivative equals the Python chain's at random
+    states, and the run follows OpenSim's Manager (the coupler as its constraint)."""
+    from tests.osim_forward import manager_run
+    from tests.tolerances import FORWARD_FIBER_M, FORWARD_Q_RAD
+
+    path = coupled_file(tmp_path)
+    model = read(path)
+    A, b = forward_compiled.linear_coupling(model)
+    np.testing.assert_array_equal(A, [[1.0], [0.5]])
+    np.testing.assert_array_equal(b, [0.0, 0.2])
+    t, u = np.array([0.0, 0.02, 0.1]), np.array([0.1, 0.8, 0.3])
+    tt, U = check_controls(model, t, {"unit": u})
+    chain = _Chain(model, _Excitations(tt, U), None, np.zeros(0, dtype=int))
+    args = forward_compiled.chain_arrays(model, chain.muscles.muscles, tt, U, None, np.zeros(0))
+    rng = np.random.default_rng(2)
+    l0 = initial_fiber_lengths(model, model.neutral(), u[:1])
+    for _ in range(4):
+        y = np.array([rng.uniform(-0.5, 0.5), rng.normal(0, 2), rng.uniform(0, 1), l0[0]])
+        ts = float(rng.uniform(0.0, 0.1))
+        seg = int(ts >= 0.02)
+        out, lengths, force = np.empty(4), np.empty(1), np.empty(1)
+        forward_compiled.derivative(ts, y, seg, args, out, lengths, force)
+        ref = chain(ts, y)
+        np.testing.assert_allclose(out, ref, rtol=COMPILED_CHAIN_REL, atol=1e-12)
+    times = np.linspace(0.0, 0.1, 11)
+    sim = simulate(model, t, {"unit": u}, times=times, rtol=1e-9, fiber_lengths=l0)
+    assert sim.method == "compiled"
+    q0 = model.neutral()
+    ref = manager_run(path, t, {"unit": u}, times, model.coordinate_names, q0, [0.0], u[:1], l0)
+    assert np.ptp(ref.q) > 0.05  # the muscle turns the coupled pair
+    np.testing.assert_allclose(sim.q, ref.q, rtol=0, atol=FORWARD_Q_RAD)
+    np.testing.assert_allclose(sim.fiber_length, ref.fiber_length, rtol=0, atol=FORWARD_FIBER_M)
