@@ -76,8 +76,9 @@ def test_compiled_derivative_is_the_chain(ellipsoids, tmp_path):
 
 def test_compiled_steps_are_scipys_rk45(tmp_path):
     """On one control interval (a constant excitation) the compiled integrator takes SciPy's
-    RK45 steps: the same number of evaluations and the same final state; the progress it
-    reports rises to the end."""
+    RK45 steps: the same number of evaluations and the same final state, the same states at
+    output times inside the steps (its dense output); the progress it reports rises to the
+    end."""
     model = read(isometric_file("thelen2003", tmp_path, insertion=(0.0, 0.03, 0.0)))
     t, u = np.array([0.0, 0.08]), np.full(2, 0.4)
     l0 = initial_fiber_lengths(model, model.neutral(), u[:1])
@@ -97,6 +98,19 @@ def test_compiled_steps_are_scipys_rk45(tmp_path):
     np.testing.assert_allclose(y1, ref.y[:, -1], rtol=COMPILED_RK45_REL)
     assert abs(sim.q[-1, 0]) > 0.01  # the lever turns
     assert seen and seen[-1] == 0.08 and np.all(np.diff(seen) > 0)
+    # outputs inside the steps: RK45's dense output, plus one evaluation at each
+    times = np.linspace(0.0, 0.08, 9)
+    dense = simulate(
+        model, t, {"unit": u}, times=times, rtol=1e-6, method="compiled", fiber_lengths=l0
+    )
+    ref = solve_ivp(
+        chain, (0.0, 0.08), y0, method="RK45", rtol=1e-6, atol=1e-6 * scale, t_eval=times
+    )
+    assert dense.evaluations == ref.nfev + times.size - 2
+    Y = np.column_stack([dense.q, dense.v, dense.a, dense.fiber_length])
+    np.testing.assert_allclose(Y, ref.y.T, rtol=COMPILED_RK45_REL, atol=1e-12)
+    l_ref = np.array([_evaluate(model, x, False)[0] for x in dense.q])
+    np.testing.assert_allclose(dense.length, l_ref, rtol=COMPILED_CHAIN_REL)
 
 
 def test_where_the_compiled_integrator_applies(tmp_path):

@@ -15,15 +15,17 @@ Jacobians J A.
 The integrator is Dormand-Prince 5(4) (the scheme, error norm and step control of SciPy's
 ``RK45``: the RMS norm of the embedded error over atol + rtol max(|y_n|, |y_n+1|), safety 0.9,
 step factors in [0.2, 10], the exponent -1/5, Hairer's initial step), explicit like OpenSim's
-Runge-Kutta-Merson. It integrates segment by segment between the control sample times and the
-output times: the excitations and torques are piecewise linear with a kink every ~2 ms, and a
-step across a kink has a low-order local error (the time derivative of the excitation jumps)
-that the error control answers with rejected and shortened steps, so every step ends at the
-next breakpoint at the latest (on Arm26 at rtol 1e-7: 6704 evaluations and 1.4e-6 rad from the
-converged motion, against 6950 and 6.9e-5 rad across the kinks), and the outputs fall on step
-ends (no interpolation). The derivative is continuous across a kink, so the last stage of one
-segment is the first of the next (first-same-as-last) and a step size clipped to a breakpoint
-does not shrink the next one.
+Runge-Kutta-Merson. It integrates segment by segment between the control sample times: the
+excitations and torques are piecewise linear with a kink every ~2 ms, and a step across a kink
+has a low-order local error (the time derivative of the excitation jumps) that the error
+control answers with rejected and shortened steps, so every step ends at the next sample at the
+latest (on Arm26 at rtol 1e-7: 6704 evaluations and 1.4e-6 rad from the converged motion,
+against 6950 and 6.9e-5 rad across the kinks). The derivative is continuous across a kink, so
+the last stage of one segment is the first of the next (first-same-as-last) and a step size
+clipped to a sample does not shrink the next one. An output time inside a step takes the
+step's fourth-order continuous extension (SciPy's RK45 dense output) and one evaluation there
+for the path lengths and tendon forces, instead of a breakpoint that would cost a step (six
+evaluations).
 """
 
 from __future__ import annotations
@@ -60,6 +62,19 @@ _A = np.array(
 )
 _B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
 _E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+#: its continuous extension (SciPy's RK45 ``P``): y(t + x h) = y + h sum_s K_s sum_c P[s, c]
+#: x^(c+1), fourth order
+_P = np.array(
+    [
+        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)
 #: step control: safety factor and the bounds of the step-size factor (SciPy's RK45)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 #: integration status codes
@@ -303,9 +318,10 @@ def initial_step(
 def integrate(
     breaks: NDArray[np.float64],
     segs: NDArray[np.int64],
-    rows: NDArray[np.int64],
+    out_t: NDArray[np.float64],
     k0: int,
     k1: int,
+    j: int,
     y: NDArray[np.float64],
     f: NDArray[np.float64],
     h_abs: float,
@@ -317,15 +333,17 @@ def integrate(
     F: NDArray[np.float64],
     lengths: NDArray[np.float64],
     force: NDArray[np.float64],
-) -> tuple[int, int, float, int]:
+) -> tuple[int, int, int, float, int]:
     """Dormand-Prince 5(4) from breakpoint ``k0`` to ``k1`` of ``breaks`` (s): on
-    [breaks[k], breaks[k+1]] the controls' sample interval is ``segs[k]``; at breakpoint k
-    with ``rows[k] >= 0`` the state goes to Y[rows[k]], the path lengths to L and the tendon
-    forces to F. ``y`` and ``f`` (the derivative at y, the first stage) are advanced in place,
-    ``lengths``/``force`` hold those of the last evaluation; ``h_abs`` is the proposed step,
-    0 at the start (k0 = 0): then f, the outputs at breaks[0] and the initial step come first
-    (one compiled entry point: numba compiles the whole chain into each).
-    Returns (status, the breakpoint reached, the next proposed step, evaluations)."""
+    [breaks[k], breaks[k+1]] the controls' sample interval is ``segs[k]``. The state at the
+    output times ``out_t`` (increasing, from the j-th on) goes to Y, the path lengths to L and
+    the tendon forces to F: a step end's own, or inside a step the continuous extension and
+    one evaluation there. ``y`` and ``f`` (the derivative at y, the first stage) are advanced
+    in place, ``lengths``/``force`` hold those of the last evaluation; ``h_abs`` is the
+    proposed step, 0 at the start (k0 = 0): then f, an output at breaks[0] and the initial
+    step come first (one compiled entry point: numba compiles the whole chain into each).
+    Returns (status, the breakpoint reached, the next output, the next proposed step,
+    evaluations)."""
     n = y.size
     failure = chain[7][3]
     evaluations = 0
@@ -333,18 +351,20 @@ def integrate(
         derivative(breaks[0], y, segs[0], chain, f, lengths, force)
         evaluations += 1
         if failure[0] >= 0:
-            return PATH_FAILED, k0, h_abs, evaluations
-        if rows[0] >= 0:
-            Y[rows[0]], L[rows[0]], F[rows[0]] = y, lengths, force
+            return PATH_FAILED, k0, j, h_abs, evaluations
+        if j < out_t.size and out_t[j] == breaks[0]:
+            Y[j], L[j], F[j] = y, lengths, force
+            j += 1
         span = breaks[breaks.size - 1] - breaks[0]
         h_abs = initial_step(breaks[0], y, f, span, rtol, atol, segs[0], chain, lengths, force)
         evaluations += 1
         if failure[0] >= 0:
-            return PATH_FAILED, k0, h_abs, evaluations
+            return PATH_FAILED, k0, j, h_abs, evaluations
     K = np.empty((7, n))
     y_new = np.empty(n)
     scale = np.empty(n)
     err = np.empty(n)
+    y_out, f_out = np.empty(n), np.empty(n)
     for k in range(k0, k1):
         t, t_end, seg = breaks[k], breaks[k + 1], segs[k]
         while t < t_end:
@@ -352,7 +372,7 @@ def integrate(
             rejected = False
             while True:
                 if not h_abs >= min_step:  # (also a NaN step from a non-finite start)
-                    return STEP_TOO_SMALL, k, h_abs, evaluations
+                    return STEP_TOO_SMALL, k, j, h_abs, evaluations
                 clipped = t + h_abs >= t_end
                 t_new = t_end if clipped else t + h_abs
                 h = t_new - t
@@ -360,28 +380,25 @@ def integrate(
                 for s in range(1, 6):
                     for i in range(n):
                         acc = 0.0
-                        for j in range(s):
-                            acc += _A[s, j] * K[j, i]
+                        for r in range(s):
+                            acc += _A[s, r] * K[r, i]
                         y_new[i] = y[i] + h * acc
-                    derivative(
-                        t + _C[s] * h, y_new, seg, chain, K[s],
-                        lengths, force,
-                    )  # fmt: skip
+                    derivative(t + _C[s] * h, y_new, seg, chain, K[s], lengths, force)
                     if failure[0] >= 0:
-                        return PATH_FAILED, k, h_abs, evaluations
+                        return PATH_FAILED, k, j, h_abs, evaluations
                 for i in range(n):
                     acc = 0.0
-                    for j in range(6):
-                        acc += _B[j] * K[j, i]
+                    for r in range(6):
+                        acc += _B[r] * K[r, i]
                     y_new[i] = y[i] + h * acc
                 derivative(t_new, y_new, seg, chain, K[6], lengths, force)
                 evaluations += 6
                 if failure[0] >= 0:
-                    return PATH_FAILED, k, h_abs, evaluations
+                    return PATH_FAILED, k, j, h_abs, evaluations
                 for i in range(n):
                     acc = 0.0
-                    for j in range(7):
-                        acc += K[j, i] * _E[j]
+                    for r in range(7):
+                        acc += K[r, i] * _E[r]
                     err[i] = acc * h
                     scale[i] = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
                 norm = _rms(err, scale)
@@ -395,15 +412,27 @@ def integrate(
                 factor = SAFETY * norm**-0.2 if math.isfinite(norm) else MIN_FACTOR
                 h_abs = h * max(MIN_FACTOR, factor)
                 rejected = True
+            while j < out_t.size and out_t[j] <= t_new:
+                if out_t[j] == t_new:
+                    Y[j], L[j], F[j] = y_new, lengths, force
+                else:
+                    x = (out_t[j] - t) / h
+                    for i in range(n):
+                        acc = 0.0
+                        for s in range(7):
+                            p = _P[s]
+                            acc += K[s, i] * (x * (p[0] + x * (p[1] + x * (p[2] + x * p[3]))))
+                        y_out[i] = y[i] + h * acc
+                    derivative(out_t[j], y_out, seg, chain, f_out, L[j], F[j])
+                    evaluations += 1
+                    if failure[0] >= 0:
+                        return PATH_FAILED, k, j, h_abs, evaluations
+                    Y[j] = y_out
+                j += 1
             t = t_new
             y[:] = y_new
             f[:] = K[6]
-        r = rows[k + 1]
-        if r >= 0:
-            Y[r] = y
-            L[r] = lengths
-            F[r] = force
-    return OK, k1, h_abs, evaluations
+    return OK, k1, j, h_abs, evaluations
 
 
 def why_not(model: Model) -> str | None:
@@ -478,20 +507,17 @@ def run(
     failure, failure_ends = args[-1][3], args[-1][4]
     m = len(muscles)
     t0 = float(ct[0])
-    inner = ct[(ct > t0) & (ct < t1)]
-    breaks = np.unique(np.concatenate([[t0, t1], inner, out_t]))
+    breaks = np.concatenate([[t0], ct[(ct > t0) & (ct < t1)], [t1]])
     segs = np.clip(np.searchsorted(ct, breaks[:-1], side="right") - 1, 0, ct.size - 2)
-    rows = np.full(breaks.size, -1, dtype=np.int64)
-    rows[np.searchsorted(breaks, out_t)] = np.arange(out_t.size)
     Y = np.empty((out_t.size, y0.size))
     L, F = np.empty((out_t.size, m)), np.empty((out_t.size, m))
     y, f = y0.astype(float).copy(), np.empty(y0.size)
     lengths, force = np.empty(m), np.empty(m)
-    status, k, evaluations, h = OK, 0, 0, 0.0
+    status, k, j, evaluations, h = OK, 0, 0, 0, 0.0
     while k < breaks.size - 1:
         k1 = min(k + CHUNK, breaks.size - 1)
-        status, k, h, e = integrate(
-            breaks, segs, rows, k, k1, y, f, h, rtol, atol, args, Y, L, F, lengths, force
+        status, k, j, h, e = integrate(
+            breaks, segs, out_t, k, k1, j, y, f, h, rtol, atol, args, Y, L, F, lengths, force
         )
         evaluations += e
         if progress is not None:
