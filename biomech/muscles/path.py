@@ -29,6 +29,13 @@ moment arms are r = -dl/dq (OpenSim's ``computeMomentArm``), the lengthening spe
 dl/dt = (dl/dq) qd, and muscle forces F (tension, N) give the generalized forces of eq. 12-13
 
     Q = -(dl/dq)^T F = r^T F.
+
+The evaluation is compiled: a model's paths are packed once into flat arrays (cached on the
+model) and :func:`biomech.muscles.path_packed.lengths_and_jacobians` computes l and dl/dq of all
+muscles from the bodies' placements and Jacobians, which this module takes from Pinocchio (with
+J_phi), and the points' positions in their bodies, a moving point's evaluated here from its
+coordinate functions; :func:`path_points`, :func:`wrapped` and :func:`path_loads` read the same
+paths node by node (:func:`biomech.muscles.path_packed.path_nodes`).
 """
 
 from __future__ import annotations
@@ -234,22 +241,29 @@ class _Kinematics:
         self.jacobians = jacobians
         self._cache: dict[str, tuple] = {}
 
-    def frame(self, fid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """(R, o, J (6, n) local-world-aligned, linear rows first) of Pinocchio frame ``fid``."""
+    def frames(self, fids: Sequence[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(R (k, 3, 3), o (k, 3), J (k, 6, n) local-world-aligned, linear rows first; (0, 6, 0)
+        without Jacobians) of the Pinocchio frames ``fids``."""
         m = self.model
-        X = pin.updateFramePlacement(m.pin, m.data, fid)
-        J = None
-        if self.jacobians:
-            Jf = pin.getFrameJacobian(m.pin, m.data, fid, pin.LOCAL_WORLD_ALIGNED)
-            Jf = Jf.reshape(6, -1)  # eigenpy gives a (6,) array when nv = 1
-            J = Jf if self.Jc is None else Jf @ self.Jc
-        return X.rotation, X.translation, J
+        k = len(fids)
+        R, o = np.empty((k, 3, 3)), np.empty((k, 3))
+        J = np.empty((k if self.jacobians else 0, 6, m.pin.nv if self.jacobians else 0))
+        for b, fid in enumerate(fids):
+            X = pin.updateFramePlacement(m.pin, m.data, fid)
+            R[b], o[b] = X.rotation, X.translation
+            if self.jacobians:
+                Jf = pin.getFrameJacobian(m.pin, m.data, fid, pin.LOCAL_WORLD_ALIGNED)
+                J[b] = Jf.reshape(6, -1)  # eigenpy gives a (6,) array when nv = 1
+        if self.Jc is not None and self.jacobians:
+            J = J @ self.Jc
+        return R, o, J
 
     def body(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """(R, o, J) of body ``name`` (:meth:`frame`)."""
+        """(R, o, J or None) of body ``name`` (:meth:`frames`)."""
         hit = self._cache.get(name)
         if hit is None:
-            hit = self._cache[name] = self.frame(self.model.pin.getFrameId(name))
+            R, o, J = self.frames([self.model.pin.getFrameId(name)])
+            hit = self._cache[name] = (R[0], o[0], J[0] if self.jacobians else None)
         return hit
 
 
@@ -363,13 +377,7 @@ def _inputs(model: Model, q: ArrayLike, jacobians: bool) -> tuple[_Packing, tupl
     pk = _packing(model)
     q = _q(model, q)
     n = model.nv if jacobians else 0
-    kin = _Kinematics(model, q, jacobians)
-    nb = len(pk.frames)
-    R, o, J = np.empty((nb, 3, 3)), np.empty((nb, 3)), np.empty((nb if jacobians else 0, 6, n))
-    for b, fid in enumerate(pk.frames):
-        R[b], o[b], Jb = kin.frame(fid)
-        if Jb is not None:
-            J[b] = Jb
+    R, o, J = _Kinematics(model, q, jacobians).frames(pk.frames)
     x = q
     if pk.conditions:
         x = np.concatenate((q, [ref.value(q)[0] for ref in pk.conditions]))
@@ -385,16 +393,13 @@ def _inputs(model: Model, q: ArrayLike, jacobians: bool) -> tuple[_Packing, tupl
 
 
 def _failed(pk: _Packing, w: int, ends: np.ndarray) -> BiomechError:
-    """The error of path wrap w that could not be computed on the segment ``ends`` (its frame):
-    the ellipsoid's own (:class:`~biomech.muscles.path_ellipsoid.EllipsoidError`)."""
-    pw = pk.wraps[w]
-    try:
-        path_ellipsoid.ellipsoid(
-            ends[0], ends[1], pw.wrap.dimensions, pw.wrap.axis, pw.wrap.sign, pw.method
-        )
-    except path_ellipsoid.EllipsoidError as e:
-        return e
-    return PathError(f"{pw.where}: the wrap over {pw.wrap.name!r} could not be computed")
+    """The error of path wrap w, an ellipsoid whose kernel failed on the segment ``ends`` (2, 3)
+    (its frame): :func:`~biomech.muscles.path_ellipsoid.ellipsoid_error` of that failure."""
+    p = pk.paths
+    code, r1, r2, _ = path_ellipsoid.ellipsoid_kernel(
+        ends[0], ends[1], p.wrap_size[w], p.wrap_axis[w], p.wrap_sign[w], p.wrap_method[w]
+    )
+    return path_ellipsoid.ellipsoid_error(code, p.wrap_size[w], r1, r2)
 
 
 def _evaluate(model: Model, q: ArrayLike, jacobians: bool) -> tuple[np.ndarray, np.ndarray]:

@@ -11,8 +11,16 @@ length changes by less than ``WRAP_CONVERGENCE``, the order swap after the first
 tangent points read where OpenSim first reads them, the wrap on the segment it lengthens least
 or the one it must take); :func:`path_nodes` returns the same current paths point by point.
 The points' positions in their bodies are inputs (``local`` (P, 3), ``dlocal`` (P, 3, n)):
-a moving point's are functions of the coordinates evaluated by its :class:`~biomech.opensim.
-functions.Function` in Python before the call; a fixed point's are its location and zero.
+a moving point's are functions of the coordinates, evaluated by its
+:class:`~biomech.opensim.functions.Function` in Python before the call; a fixed point's are its
+location (``dlocal`` is read for the moving points only, so a model without any may pass a
+(0, 3, n) array). A compiled caller takes the packing of :mod:`biomech.muscles.path`
+(``_packing(model)``: ``paths``, ``frames`` the Pinocchio frame ids of the bodies in order,
+``locations``) once, and per evaluation the frames' rotations, origins and Jacobians in the
+independent coordinates. numba caches the compiled kernels with the wrap kernels built in and
+checks only this file's date: after a change to :mod:`~biomech.muscles.path_wrap` or
+:mod:`~biomech.muscles.path_ellipsoid` alone, delete this module's ``__pycache__/*.nbi`` and
+``*.nbc`` files (or touch this file) to compile them again.
 """
 
 from __future__ import annotations
@@ -20,7 +28,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, objmode
+from numba import njit
+from numpy.typing import NDArray
 
 from biomech.muscles import path_ellipsoid, path_wrap
 from biomech.muscles.path_wrap import INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, WRAPPED
@@ -75,10 +84,13 @@ class Paths(NamedTuple):
     wrap_active: np.ndarray
 
 
-@njit(cache=True, inline="always")
-def _surface(paths, w, p1, p2, single):  # type: ignore[no-untyped-def]
+@njit(cache=True)
+def _surface(
+    paths: Paths, w: int, p1: NDArray[np.float64], p2: NDArray[np.float64], single: bool
+) -> tuple[int, NDArray[np.float64], NDArray[np.float64], float]:
     """(code, r1, r2, length) of path wrap ``w`` on the segment p1-p2 (wrap frame); a
-    cylinder's tangent points slide until the helix is tangent on a path of several wraps."""
+    cylinder's tangent points slide until the helix is tangent on a path of several wraps; an
+    ellipsoid's failure is a negative code (``path_ellipsoid.NOT_CONVERGED``, ...)."""
     kind = paths.wrap_kind[w]
     size = paths.wrap_size[w]
     axis, sign = paths.wrap_axis[w], paths.wrap_sign[w]
@@ -86,21 +98,7 @@ def _surface(paths, w, p1, p2, single):  # type: ignore[no-untyped-def]
         return path_wrap.cylinder_kernel(p1, p2, size[0], size[1], axis, sign, not single)
     if kind == SPHERE:
         return path_wrap.sphere_kernel(p1, p2, size[0], axis, sign)
-    return _ellipsoid(paths, w, p1, p2)
-
-
-@njit(cache=True)
-def _ellipsoid(paths, w, p1, p2):  # type: ignore[no-untyped-def]
-    """(code, r1, r2, length) of ellipsoid path wrap ``w`` on the segment p1-p2."""
-    size = paths.wrap_size[w]
-    axis, sign = paths.wrap_axis[w], paths.wrap_sign[w]
-    with objmode(code="int64", r1="float64[:]", r2="float64[:]", length="float64"):
-        method = path_ellipsoid.METHODS[paths.wrap_method[w]]
-        out = path_ellipsoid.ellipsoid(p1, p2, size, axis, sign, method)
-        code, length = int(out[0]), float(out[3])
-        r1 = np.zeros(3) if out[1] is None else np.asarray(out[1], dtype=np.float64)
-        r2 = np.zeros(3) if out[2] is None else np.asarray(out[2], dtype=np.float64)
-    return code, r1, r2, length
+    return path_ellipsoid.ellipsoid_kernel(p1, p2, size, axis, sign, paths.wrap_method[w])
 
 
 # The nodes of a current path, row k of two arrays (numba passes a few arrays to a function
@@ -139,13 +137,13 @@ class _Work(NamedTuple):
 
 
 @njit(cache=True)
-def _passes(nw):  # type: ignore[no-untyped-def]
+def _passes(nw: int) -> int:
     """The most passes over a path's ``nw`` wraps."""
     return 1 if nw < 2 else WRAP_PASSES
 
 
 @njit(cache=True)
-def _work(paths):  # type: ignore[no-untyped-def]
+def _work(paths: Paths) -> _Work:
     """The working arrays for the paths' largest path."""
     cap = nw_max = npts_max = memo = 1
     for m in range(paths.muscle_points.shape[0] - 1):
@@ -155,30 +153,40 @@ def _work(paths):  # type: ignore[no-untyped-def]
         npts_max = max(npts_max, npts)
         memo = max(memo, _passes(nw) * nw * (npts + 2 * nw))
     return _Work(
-        np.zeros((cap, _NF)),
-        np.zeros((cap, _NI), np.int64),
+        np.empty((cap, _NF)),
+        np.empty((cap, _NI), np.int64),
         np.zeros((nw_max, 2, 4)),
         np.zeros(npts_max, np.bool_),
         np.zeros((nw_max, 3, 3)),
         np.zeros((nw_max, 3)),
-        np.zeros((memo, _NM)),
-        np.zeros((memo, 2), np.int64),
+        np.empty((memo, _NM)),
+        np.empty((memo, 2), np.int64),
         np.zeros(nw_max, np.int64),
         np.zeros(nw_max, np.int64),
         np.zeros((2, 3)),
     )
 
 
-@njit(cache=True, inline="always")
-def _place(out, k, c, R, o, b, x, j, cx):  # type: ignore[no-untyped-def]
+@njit(cache=True)
+def _place(
+    out: NDArray[np.float64],
+    k: int,
+    c: int,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    b: int,
+    x: NDArray[np.float64],
+    j: int,
+    cx: int,
+) -> None:
     """out[k, c:c+3] = o[b] + R[b] x[j, cx:cx+3] (R[b] 3 x 3)."""
     x0, x1, x2 = x[j, cx], x[j, cx + 1], x[j, cx + 2]
     for i in range(3):
         out[k, c + i] = o[b, i] + (R[b, i, 0] * x0 + R[b, i, 1] * x1 + R[b, i, 2] * x2)
 
 
-@njit(cache=True, inline="always")
-def _distance(nf, i, j):  # type: ignore[no-untyped-def]
+@njit(cache=True)
+def _distance(nf: NDArray[np.float64], i: int, j: int) -> float:
     """The distance between the positions read of nodes i and j."""
     x = nf[j, _R] - nf[i, _R]
     y = nf[j, _R + 1] - nf[i, _R + 1]
@@ -186,8 +194,14 @@ def _distance(nf, i, j):  # type: ignore[no-untyped-def]
     return np.sqrt(x * x + y * y + z * z)
 
 
-@njit(cache=True, inline="always")
-def _gap(R, o, r, nf, k):  # type: ignore[no-untyped-def]
+@njit(cache=True)
+def _gap(
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    r: NDArray[np.float64],
+    nf: NDArray[np.float64],
+    k: int,
+) -> float:
     """|o + R r - (node k's position read)|."""
     x = (o[0] + (R[0, 0] * r[0] + R[0, 1] * r[1] + R[0, 2] * r[2])) - nf[k, _R]
     y = (o[1] + (R[1, 0] * r[0] + R[1, 1] * r[1] + R[1, 2] * r[2])) - nf[k, _R + 1]
@@ -195,8 +209,10 @@ def _gap(R, o, r, nf, k):  # type: ignore[no-untyped-def]
     return np.sqrt(x * x + y * y + z * z)
 
 
-@njit(cache=True, inline="always")
-def _read(nf, ni, seen, k):  # type: ignore[no-untyped-def]
+@njit(cache=True)
+def _read(
+    nf: NDArray[np.float64], ni: NDArray[np.int64], seen: NDArray[np.float64], k: int
+) -> None:
     """Node k's world position as OpenSim 4.6 reads it, into its ``_R`` columns: a tangent
     point keeps the position it had the first time the evaluation read it (a cached
     ``Point::getLocationInGround``, valid for the whole evaluation), while the wrapping of the
@@ -214,8 +230,10 @@ def _read(nf, ni, seen, k):  # type: ignore[no-untyped-def]
     ni[k, _KNOWN] = 1
 
 
-@njit(cache=True, inline="always")
-def _seen_length(nf, ni, seen, count):  # type: ignore[no-untyped-def]
+@njit(cache=True)
+def _seen_length(
+    nf: NDArray[np.float64], ni: NDArray[np.int64], seen: NDArray[np.float64], count: int
+) -> float:
     """The path length as OpenSim's ``calcLengthAfterPathComputation`` reads it: the straight
     segments between the positions read and the paths on the wrap surfaces."""
     total = 0.0
@@ -229,8 +247,8 @@ def _seen_length(nf, ni, seen, count):  # type: ignore[no-untyped-def]
     return total
 
 
-@njit(cache=True, inline="always")
-def _move(nf, ni, j, k):  # type: ignore[no-untyped-def]
+@njit(cache=True)
+def _move(nf: NDArray[np.float64], ni: NDArray[np.int64], j: int, k: int) -> None:
     """Node j = node k."""
     for c in range(_NF):
         nf[j, c] = nf[k, c]
@@ -239,7 +257,7 @@ def _move(nf, ni, j, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _drop(nf, ni, count, w):  # type: ignore[no-untyped-def]
+def _drop(nf: NDArray[np.float64], ni: NDArray[np.int64], count: int, w: int) -> int:
     """Remove wrap w's tangent points; the new count."""
     j = 0
     for k in range(count):
@@ -251,7 +269,20 @@ def _drop(nf, ni, count, w):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _insert_tangents(nf, ni, count, at, paths, w, wi, r1, r2, length, R, o):  # type: ignore[no-untyped-def]
+def _insert_tangents(
+    nf: NDArray[np.float64],
+    ni: NDArray[np.int64],
+    count: int,
+    at: int,
+    paths: Paths,
+    w: int,
+    wi: int,
+    r1: NDArray[np.float64],
+    r2: NDArray[np.float64],
+    length: float,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+) -> int:
     """Insert the tangent points r1, r2 (wrap frame) of path wrap w (the muscle's wrap wi)
     before node ``at``; the new count."""
     for k in range(count - 1, at - 1, -1):
@@ -271,7 +302,15 @@ def _insert_tangents(nf, ni, count, at, paths, w, wi, r1, r2, length, R, o):  # 
 
 
 @njit(cache=True)
-def _wrap_frame(frames_R, frames_o, i, paths, w, R, o):  # type: ignore[no-untyped-def]
+def _wrap_frame(
+    frames_R: NDArray[np.float64],
+    frames_o: NDArray[np.float64],
+    i: int,
+    paths: Paths,
+    w: int,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+) -> None:
     """The world orientation and origin of path wrap w's surface frame into frame i."""
     b = paths.wrap_body[w]
     pose = paths.wrap_pose[w]
@@ -285,16 +324,29 @@ def _wrap_frame(frames_R, frames_o, i, paths, w, R, o):  # type: ignore[no-untyp
         )
 
 
-@njit(cache=True, inline="always")
-def _in_frame(out, Rw, ow, nf, k):  # type: ignore[no-untyped-def]
+@njit(cache=True)
+def _in_frame(
+    out: NDArray[np.float64],
+    Rw: NDArray[np.float64],
+    ow: NDArray[np.float64],
+    nf: NDArray[np.float64],
+    k: int,
+) -> None:
     """out = Rw^T (node k's latest position - ow)."""
     d0, d1, d2 = nf[k, _P] - ow[0], nf[k, _P + 1] - ow[1], nf[k, _P + 2] - ow[2]
     for j in range(3):
         out[j] = Rw[0, j] * d0 + Rw[1, j] * d1 + Rw[2, j] * d2
 
 
-@njit(cache=True, inline="always")
-def _met(memo_f, memo_i, memos, wi, nf, k):  # type: ignore[no-untyped-def]
+@njit(cache=True)
+def _met(
+    memo_f: NDArray[np.float64],
+    memo_i: NDArray[np.int64],
+    memos: int,
+    wi: int,
+    nf: NDArray[np.float64],
+    k: int,
+) -> int:
     """The row of the wraps met of the muscle's wrap wi on the segment from node k to k + 1
     (their latest positions, exactly), or -1."""
     for h in range(memos):
@@ -311,7 +363,15 @@ def _met(memo_f, memo_i, memos, wi, nf, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _path(work, paths, m, R, o, q, local):  # type: ignore[no-untyped-def]
+def _path(
+    work: _Work,
+    paths: Paths,
+    m: int,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    q: NDArray[np.float64],
+    local: NDArray[np.float64],
+) -> tuple[int, int]:
     """The current path of muscle m into ``work`` (OpenSim's ``GeometryPath::computePath`` and
     ``applyWrapObjects``): (node count, the path wrap whose surface failed or -1; then
     ``work.ends`` holds its segment's ends in its frame)."""
@@ -349,7 +409,9 @@ def _path(work, paths, m, R, o, q, local):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _wrap_path(work, paths, m, R, o, count):  # type: ignore[no-untyped-def]
+def _wrap_path(
+    work: _Work, paths: Paths, m: int, R: NDArray[np.float64], o: NDArray[np.float64], count: int
+) -> tuple[int, int]:
     """The passes over muscle m's wraps (:func:`_path`) from its ``count`` active points."""
     nf, ni, seen, active = work.nf, work.ni, work.seen, work.active
     memo_f, memo_i, ends = work.memo_f, work.memo_i, work.ends
@@ -445,7 +507,15 @@ def _wrap_path(work, paths, m, R, o, count):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def lengths_and_jacobians(paths, R, o, J, q, local, dlocal):  # type: ignore[no-untyped-def]
+def lengths_and_jacobians(
+    paths: Paths,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    J: NDArray[np.float64],
+    q: NDArray[np.float64],
+    local: NDArray[np.float64],
+    dlocal: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int, NDArray[np.float64]]:
     """(l (m,) m, dl/dq (m, n), failed, ends) of all the paths: the bodies' rotations R (nb, 3,
     3), origins o (nb, 3) m and frame Jacobians J (nb, 6, n) (local-world-aligned, linear rows
     first, in the independent coordinates; an empty (0, 6, 0) array: no dl/dq, (m, 0)), q the
@@ -523,7 +593,24 @@ def lengths_and_jacobians(paths, R, o, J, q, local, dlocal):  # type: ignore[no-
 
 
 @njit(cache=True)
-def path_nodes(paths, R, o, q, local):  # type: ignore[no-untyped-def]
+def path_nodes(
+    paths: Paths,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    q: NDArray[np.float64],
+    local: NDArray[np.float64],
+) -> tuple[
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+    int,
+    NDArray[np.float64],
+]:
     """The current paths of all the muscles, node after node (the inputs as
     :func:`lengths_and_jacobians`'): (first node of each muscle (m + 1,), world position read
     (N, 3) m, latest world position (N, 3) m, body (N,), position in the body (N, 3) m, path
