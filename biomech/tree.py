@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from biomech.errors import UnsupportedFeatureError
+from biomech.errors import UnknownFrameError, UnsupportedFeatureError
 
 #: joint type codes of ``ints[:, 1]``
 REVOLUTE, PRISMATIC, FREE_FLYER = 0, 1, 2
@@ -57,8 +57,9 @@ N_REALS = 28
 
 class Tree:
     """A Pinocchio model's tree as arrays (see the module docstring): ``ints`` (njoints, 6),
-    ``reals`` (njoints, 28), ``gravity`` (6,) (m/s^2), ``armature`` (nv,), ``nq``, ``nv``;
-    ``model`` the Pinocchio model (its frames name the placements of :meth:`frames`)."""
+    ``reals`` (njoints, 28), ``gravity`` (6,) (m/s^2), ``armature`` (nv,), ``nq``, ``nv``, as
+    the model is when packed; ``model`` the Pinocchio model (its frames name the placements
+    of :meth:`frames`)."""
 
     def __init__(self, model: pin.Model) -> None:
         nj = model.njoints
@@ -81,8 +82,9 @@ class Tree:
             inertia = model.inertias[i]
             massless = inertia.mass == 0.0 and not np.any(inertia.inertia)
             flags = (IDENTITY_PLACEMENT if X.isIdentity(0.0) else 0) | (MASSLESS * massless)
-            aligned = [k for k in range(3) if abs(axis[k]) == 1.0] or [-1]  # axis +-e_k, or -1
-            ints[i] = (model.parents[i], code, joint.idx_q, joint.idx_v, flags, aligned[0])
+            aligned = np.flatnonzero(axis)  # the axis is +-e_k, or k = -1
+            k = int(aligned[0]) if aligned.size == 1 and abs(axis[aligned[0]]) == 1.0 else -1
+            ints[i] = (model.parents[i], code, joint.idx_q, joint.idx_v, flags, k)
             reals[i, AXIS:ROTATION] = axis
             reals[i, ROTATION:TRANSLATION] = X.rotation.ravel()
             reals[i, TRANSLATION:MASS] = X.translation
@@ -101,6 +103,11 @@ class Tree:
         joint = np.empty(len(names), dtype=np.int64)
         placement = np.empty((len(names), 12))
         for k, name in enumerate(names):
+            if not self.model.existFrame(name):
+                valid = ", ".join(f.name for f in self.model.frames)
+                raise UnknownFrameError(
+                    f"model {self.model.name!r} has no frame {name!r}; its frames are: {valid}"
+                )
             frame = self.model.frames[self.model.getFrameId(name)]
             joint[k] = frame.parentJoint
             placement[k, :9] = frame.placement.rotation.ravel()
@@ -223,7 +230,7 @@ def _cross_add(w0, w1, w2, p0, p1, p2, u0, u1, u2):
     return u0 + w1 * p2 - w2 * p1, u1 + w2 * p0 - w0 * p2, u2 + w0 * p1 - w1 * p0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def rnea_into(ints, reals, gravity, armature, q, v, a, G, vel, acc, frc, tau):
     """tau (nv,) = RNEA(q, v, a) (N m or N) written into ``tau``, for kernels that loop over
     states (:func:`rnea_batch`); G (nj, 12), vel, acc, frc (nj, 6) are scratch (the joints'
@@ -392,10 +399,11 @@ def _compose(A, j, oa, pa, B, i, ob, pb, out, k):
 
 
 @njit(cache=True)
-def _world(ints, reals, q):
-    """oMi (nj, 12) of every joint (rotation row-major, translation; the universe at 0)."""
+def world_into(ints, reals, q, G, W):
+    """oMi of every joint into W (nj, 12) (rotation row-major, translation; the universe at
+    0) at ``q``; G (nj + 1, 12) is scratch."""
     nj = ints.shape[0]
-    W, G, XG = np.zeros((nj, 12)), np.zeros((nj, 12)), np.empty((1, 12))
+    W[0] = 0.0
     W[0, 0] = W[0, 4] = W[0, 8] = 1.0
     for i in range(1, nj):
         par, typ, iq, flags = ints[i, 0], ints[i, 1], ints[i, 2], ints[i, 4]
@@ -404,16 +412,72 @@ def _world(ints, reals, q):
             _rodrigues(G, i, ax, ay, az, np.cos(q[iq]), np.sin(q[iq]))
         elif typ == PRISMATIC:
             d = q[iq]
+            G[i] = 0.0
             G[i, 0] = G[i, 4] = G[i, 8] = 1.0
             G[i, 9], G[i, 10], G[i, 11] = ax * d, ay * d, az * d
         else:
             _free_flyer(G, i, q, iq)
         if flags & IDENTITY_PLACEMENT:
             _compose(W, par, 0, 9, G, i, 0, 9, W, i)
-        else:
-            _compose(reals, i, ROTATION, TRANSLATION, G, i, 0, 9, XG, 0)
-            _compose(W, par, 0, 9, XG, 0, 0, 9, W, i)
+        else:  # X_i M_J into the last row of G
+            _compose(reals, i, ROTATION, TRANSLATION, G, i, 0, 9, G, nj)
+            _compose(W, par, 0, 9, G, nj, 0, 9, W, i)
+
+
+@njit(cache=True)
+def _world(ints, reals, q):
+    """oMi (nj, 12) of every joint (:func:`world_into`)."""
+    nj = ints.shape[0]
+    W = np.empty((nj, 12))
+    world_into(ints, reals, q, np.empty((nj + 1, 12)), W)
     return W
+
+
+@njit(cache=True)
+def frame_placements_batch(ints, reals, q, frame_joint, frame_placement):
+    """(R (T, nf, 3, 3), o (T, nf, 3) (m)): the frames on joints ``frame_joint`` (nf,) at
+    ``frame_placement`` (nf, 12) in them (:meth:`Tree.frames`) in the world, at the
+    configurations ``q`` (T, nq)."""
+    nj, T, nf = ints.shape[0], q.shape[0], frame_joint.size
+    G, W, F = np.empty((nj + 1, 12)), np.empty((nj, 12)), np.empty((nf, 12))
+    R, o = np.empty((T, nf, 3, 3)), np.empty((T, nf, 3))
+    for t in range(T):
+        world_into(ints, reals, q[t], G, W)
+        for f in range(nf):
+            _compose(W, frame_joint[f], 0, 9, frame_placement, f, 0, 9, F, f)
+            for r in range(3):
+                R[t, f, r, 0], R[t, f, r, 1] = F[f, 3 * r], F[f, 3 * r + 1]
+                R[t, f, r, 2], o[t, f, r] = F[f, 3 * r + 2], F[f, 9 + r]
+    return R, o
+
+
+@njit(cache=True)
+def subtract_wrenches_into(ints, reals, W, body_joint, wrench, tau):
+    """tau -= sum_b J_b^T w_b (N m or N): the generalized forces of the wrenches ``wrench``
+    (nb, 6) (force, then moment about the world origin, world axes) on the bodies of joints
+    ``body_joint`` (nb,), at the joint placements W (:func:`world_into`). For a joint j that
+    moves body b, the column of J_b is S_j about the world origin, (v_j, w_j), and its share
+    is v_j . F + w_j . M."""
+    for b in range(body_joint.size):
+        j = body_joint[b]
+        F0, F1, F2 = wrench[b, 0], wrench[b, 1], wrench[b, 2]
+        M0, M1, M2 = wrench[b, 3], wrench[b, 4], wrench[b, 5]
+        while j > 0:
+            typ, iv = ints[j, 1], ints[j, 3]
+            ax, ay, az = reals[j, 0], reals[j, 1], reals[j, 2]
+            if typ == REVOLUTE:
+                s0, s1, s2, s3, s4, s5 = _motion_world(W, j, 0.0, 0.0, 0.0, ax, ay, az)
+                tau[iv] -= s0 * F0 + s1 * F1 + s2 * F2 + s3 * M0 + s4 * M1 + s5 * M2
+            elif typ == PRISMATIC:
+                s0, s1, s2, s3, s4, s5 = _motion_world(W, j, ax, ay, az, 0.0, 0.0, 0.0)
+                tau[iv] -= s0 * F0 + s1 * F1 + s2 * F2 + s3 * M0 + s4 * M1 + s5 * M2
+            else:
+                for k in range(6):
+                    e = np.zeros(6)
+                    e[k] = 1.0
+                    s0, s1, s2, s3, s4, s5 = _motion_world(W, j, e[0], e[1], e[2], e[3], e[4], e[5])
+                    tau[iv + k] -= s0 * F0 + s1 * F1 + s2 * F2 + s3 * M0 + s4 * M1 + s5 * M2
+            j = ints[j, 0]
 
 
 @njit(cache=True, inline="always")
@@ -502,21 +566,21 @@ def crba(ints, reals, armature, q):
         if ints[i, 4] & MASSLESS:
             continue
         m = reals[i, MASS]
-        c = np.empty(3)
-        for r in range(3):
-            c[r] = W[i, 9 + r] + W[i, 3 * r] * reals[i, LEVER]
-            c[r] += W[i, 3 * r + 1] * reals[i, LEVER + 1] + W[i, 3 * r + 2] * reals[i, LEVER + 2]
-        C = np.array(((0.0, -c[2], c[1]), (c[2], 0.0, -c[0]), (-c[1], c[0], 0.0)))
+        lx, ly, lz = reals[i, LEVER], reals[i, LEVER + 1], reals[i, LEVER + 2]
+        cx = W[i, 9] + W[i, 0] * lx + W[i, 1] * ly + W[i, 2] * lz
+        cy = W[i, 10] + W[i, 3] * lx + W[i, 4] * ly + W[i, 5] * lz
+        cz = W[i, 11] + W[i, 6] * lx + W[i, 7] * ly + W[i, 8] * lz
+        C = ((0.0, -cz, cy), (cz, 0.0, -cx), (-cy, cx, 0.0))
         for r in range(3):
             Ic[i, r, r] = m
             for b in range(3):
-                Ic[i, r, 3 + b] = -m * C[r, b]
-                Ic[i, 3 + r, b] = m * C[r, b]
+                Ic[i, r, 3 + b] = -m * C[r][b]
+                Ic[i, 3 + r, b] = m * C[r][b]
                 acc = 0.0
                 for k in range(3):
                     for n in range(3):
                         acc += W[i, 3 * r + k] * reals[i, INERTIA + 3 * k + n] * W[i, 3 * b + n]
-                    acc -= m * C[r, k] * C[k, b]
+                    acc -= m * C[r][k] * C[k][b]
                 Ic[i, 3 + r, 3 + b] = acc
     for i in range(nj - 1, 1, -1):
         if ints[i, 0] > 0:
