@@ -26,6 +26,11 @@ clipped to a sample does not shrink the next one. An output time inside a step t
 step's fourth-order continuous extension (SciPy's RK45 dense output) and one evaluation there
 for the path lengths and tendon forces, instead of a breakpoint that would cost a step (six
 evaluations).
+
+numba caches :func:`integrate` with the kernels it calls built in (the paths, the wraps, the
+tree, the muscles) and checks only this module's file: after changing one of those modules
+alone, delete this module's ``__pycache__/forward_compiled*.nbi`` and ``.nbc`` files to
+recompile it.
 """
 
 from __future__ import annotations
