@@ -21,18 +21,18 @@ with l_MT(q) the path lengths and dl/dq their analytic Jacobian
 equilibrium at zero fibre velocity (:meth:`Musculotendon.equilibrium`) and the initial
 activations to the first excitations.
 
-Integrators (``method``): ``"compiled"`` (the default where it applies: Thelen 2003 muscles and
-no coupling or a linear one, q_full = A q + b, as Arm26's identity) runs the derivative and a
-Dormand-Prince 5(4) integrator compiled end to end, segment by segment between the control
-samples (:mod:`biomech.muscles.forward_compiled`); the others, and every model it does not
-apply to (Millard 2012 muscles, nonlinear couplings such as Gait10dof18musc's knee), use
-SciPy's ``solve_ivp``. Its default there, LSODA, switches between non-stiff Adams
-and stiff BDF steps as the problem demands: a weakly activated fibre on a stiff tendon makes
-dl_M/dt stiff (time constants of a few milliseconds against the ~10 ms of activation and the
-slower motion), while a strongly activated one does not. The implicit methods ("BDF",
-"Radau") use a Jacobian that reuses the path and mass-matrix evaluation for the muscle states
-(each muscle's states change only its own rates and, through its tension, dv/dt), and finite
-differences of the whole chain for q and v.
+Integrators (``method``): ``"compiled"`` (the default where it applies: Thelen 2003 muscles, no
+coupling or a linear one, q_full = A q + b, as Arm26's identity, and no moving path points)
+runs the derivative and a Dormand-Prince 5(4) integrator compiled end to end, segment by
+segment between the control samples (:mod:`biomech.muscles.forward_compiled`); the others, and
+every model it does not apply to (Millard 2012 muscles, nonlinear couplings such as
+Gait10dof18musc's knee, moving path points), use SciPy's ``solve_ivp``. Its default there,
+LSODA, switches between non-stiff Adams and stiff BDF steps as the problem demands: a weakly
+activated fibre on a stiff tendon makes dl_M/dt stiff (time constants of a few milliseconds
+against the ~10 ms of activation and the slower motion), while a strongly activated one does
+not. The implicit methods ("BDF", "Radau") use a Jacobian that reuses the path and
+mass-matrix evaluation for the muscle states (each muscle's states change only its own rates
+and, through its tension, dv/dt), and finite differences of the whole chain for q and v.
 """
 
 from __future__ import annotations
@@ -70,8 +70,9 @@ METHOD = "LSODA"
 #: of BIClong's path length, whose outcome depends on errors of ~1e-5 rad (1e-6: 1.5e-5 rad)
 RTOL = 1e-7
 #: default relative tolerance of the compiled integrator: its explicit steps across the kink of
-#: the activation rate at u = a make activation errors of ~6e-6 at 1e-7 on that replay (1e-8:
-#: 2.4e-5 rad over the run, against 1.2e-4 at 1e-7), and its steps are cheap
+#: the activation rate at u = a make activation errors of ~6e-6 at 1e-7 on that replay's first
+#: 0.3 s (over the run 1e-8 keeps within 2.1e-5 rad, 1e-7 within 1.5e-4), and its steps are
+#: cheap
 RTOL_COMPILED = 1e-8
 #: speed scale of the absolute tolerance (rad/s or m/s)
 SPEED_SCALE = 10.0
@@ -459,7 +460,8 @@ def simulate(
             (:func:`compiled_applies`), else ``METHOD`` (LSODA).
         rtol: relative tolerance of the integrator (absolute: module constants); default
             ``RTOL_COMPILED`` for the compiled integrator, ``RTOL`` for the others.
-        progress: called with the simulated time at every evaluation of the derivative.
+        progress: called with the simulated time at every evaluation of the derivative (the
+            compiled integrator: every ``forward_compiled.CHUNK`` control intervals).
     """
     tt, u = check_controls(model, t, excitations)
     muscles = _check_muscles(model)
