@@ -7,7 +7,9 @@ from the first row of its states (arm26_states.sto). If biomech cannot compute t
 WrapEllipsoids, both run the model without those PathWraps (its cylinders stay). OpenSim: a
 PrescribedController of piecewise-linear functions and CoordinateActuators (optimal force 1 N m)
 for the reserves, Manager (Runge-Kutta-Merson) at each accuracy. biomech:
-``biomech.muscles.forward.simulate`` with each integrator and relative tolerance.
+``biomech.muscles.forward.simulate`` with each integrator and relative tolerance; the compiled
+integrator ("compiled") is compiled (or loaded from numba's cache) by a warm-up run first,
+timed and printed apart.
 
 Accuracy: the largest difference of the coordinates (rad, at 0.01 s output steps) from each
 tool's own reference run (OpenSim at accuracy 1e-10, biomech LSODA at rtol 1e-9); the two
@@ -15,13 +17,15 @@ references are compared too. Time: process CPU time of the integration (s); the
 real-time factor is simulated seconds per CPU second.
 
     python -m bench.bench_forward        (from the checkout root; OpenSim's log goes to a
-                                          temporary folder)
+                                          temporary folder; --cylinders: Arm26 without its
+                                          ellipsoid wraps, for both tools)
 """
 
 from __future__ import annotations
 
 import os
 import re
+import sys
 import tempfile
 import time
 import warnings
@@ -33,6 +37,11 @@ DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "opensim"
 #: OpenSim's Manager accuracies and biomech's (method, rtol) settings timed
 OPENSIM_ACCURACIES = (1e-4, 1e-5, 1e-6, 1e-7)
 BIOMECH_SETTINGS = (
+    ("compiled", 1e-5),
+    ("compiled", 1e-6),
+    ("compiled", 1e-7),
+    ("compiled", 1e-8),
+    ("compiled", 1e-9),
     ("LSODA", 1e-5),
     ("LSODA", 1e-6),
     ("LSODA", 1e-7),
@@ -49,8 +58,9 @@ AGREE_S = 0.7
 OUTPUT_DT = 0.01
 
 
-def model_file(folder: Path) -> tuple[Path, bool]:
-    """Arm26 as biomech reads it: (file, whether its ellipsoid wraps are kept)."""
+def model_file(folder: Path, cylinders: bool = False) -> tuple[Path, bool]:
+    """Arm26 as biomech reads it: (file, whether its ellipsoid wraps are kept); ``cylinders``:
+    without its ellipsoid wraps in any case."""
     import biomech.opensim
     from biomech.muscles import path_lengths
     from biomech.muscles.path import PathError
@@ -61,31 +71,34 @@ def model_file(folder: Path) -> tuple[Path, bool]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model = biomech.opensim.read(path)
-    try:
-        path_lengths(model, model.neutral())
-        return path, True
-    except PathError:  # a wrap surface biomech does not compute
-        names = re.findall(r'<WrapEllipsoid name="([^"]+)"', text)
-        over = "|".join(map(re.escape, names))
-        text = re.sub(
-            rf'<PathWrap name="[^"]*">(?:(?!</PathWrap>).)*?<wrap_object>({over})</wrap_object>'
-            r".*?</PathWrap>",
-            "",
-            text,
-            flags=re.S,
-        )
-        path.write_text(text)
-        return path, False
+    if not cylinders:
+        try:
+            path_lengths(model, model.neutral())
+            return path, True
+        except PathError:  # a wrap surface biomech does not compute
+            pass
+    names = re.findall(r'<WrapEllipsoid name="([^"]+)"', text)
+    over = "|".join(map(re.escape, names))
+    text = re.sub(
+        rf'<PathWrap name="[^"]*">(?:(?!</PathWrap>).)*?<wrap_object>({over})</wrap_object>'
+        r".*?</PathWrap>",
+        "",
+        text,
+        flags=re.S,
+    )
+    path.write_text(text)
+    return path, False
 
 
 def main() -> None:
+    cylinders = "--cylinders" in sys.argv[1:]
     os.chdir(tempfile.mkdtemp(prefix="bench_forward_"))
     import biomech.opensim
     from biomech.io.storage import read_storage
     from biomech.muscles.forward import simulate
     from tests.osim_forward import manager_run
 
-    path, ellipsoids = model_file(Path("."))
+    path, ellipsoids = model_file(Path("."), cylinders)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model = biomech.opensim.read(path)
@@ -118,6 +131,15 @@ def main() -> None:
         )  # fmt: skip
         return time.process_time() - start, sim.q, sim.evaluations
 
+    start = time.perf_counter()
+    simulate(
+        model, controls.time, exc, q0=q0, v0=v0, a0=a0, fiber_lengths=l0, torques=torques,
+        times=times[:3], t_end=times[2], method="compiled",
+    )  # fmt: skip
+    print(
+        f"warm-up of the compiled integrator (numba compiles or loads its cache): "
+        f"{time.perf_counter() - start:.2f} s wall"
+    )
     seconds, own, evaluations = run(REFERENCE_METHOD, REFERENCE_RTOL)
     print(
         f"biomech's reference: {REFERENCE_METHOD} rtol {REFERENCE_RTOL:g}, {seconds:.2f} s CPU, "

@@ -21,13 +21,18 @@ with l_MT(q) the path lengths and dl/dq their analytic Jacobian
 equilibrium at zero fibre velocity (:meth:`Musculotendon.equilibrium`) and the initial
 activations to the first excitations.
 
-The integrator is SciPy's ``solve_ivp``; the default, LSODA, switches between non-stiff Adams
-and stiff BDF steps as the problem demands: a weakly activated fibre on a stiff tendon makes
-dl_M/dt stiff (time constants of a few milliseconds against the ~10 ms of activation and the
-slower motion), while a strongly activated one does not. The implicit methods ("BDF",
-"Radau") use a Jacobian that reuses the path and mass-matrix evaluation for the muscle states
-(each muscle's states change only its own rates and, through its tension, dv/dt), and finite
-differences of the whole chain for q and v.
+Integrators (``method``): ``"compiled"`` (the default where it applies: Thelen 2003 muscles, no
+coupling or a linear one, q_full = A q + b, as Arm26's identity, and no moving path points)
+runs the derivative and a Dormand-Prince 5(4) integrator compiled end to end, segment by
+segment between the control samples (:mod:`biomech.muscles.forward_compiled`); the others, and
+every model it does not apply to (Millard 2012 muscles, nonlinear couplings such as
+Gait10dof18musc's knee, moving path points), use SciPy's ``solve_ivp``. Its default there,
+LSODA, switches between non-stiff Adams and stiff BDF steps as the problem demands: a weakly
+activated fibre on a stiff tendon makes dl_M/dt stiff (time constants of a few milliseconds
+against the ~10 ms of activation and the slower motion), while a strongly activated one does
+not. The implicit methods ("BDF", "Radau") use a Jacobian that reuses the path and
+mass-matrix evaluation for the muscle states (each muscle's states change only its own rates
+and, through its tension, dv/dt), and finite differences of the whole chain for q and v.
 """
 
 from __future__ import annotations
@@ -52,15 +57,23 @@ if TYPE_CHECKING:
 
 #: muscle kinds whose fibre length is the state (OpenSim's equilibrium muscles)
 KINDS = ("thelen2003", "millard2012")
-#: integration methods of ``solve_ivp`` offered (LSODA: stiffness detected automatically)
-METHODS = ("LSODA", "BDF", "Radau", "RK45", "DOP853")
-#: default integration method
+#: the compiled integrator (:mod:`biomech.muscles.forward_compiled`)
+COMPILED = "compiled"
+#: integration methods: those of ``solve_ivp`` (LSODA: stiffness detected automatically) and
+#: the compiled Dormand-Prince 5(4)
+METHODS = ("LSODA", "BDF", "Radau", "RK45", "DOP853", COMPILED)
+#: default integration method where the compiled one does not apply
 METHOD = "LSODA"
 #: default relative tolerance of the integrator; the absolute tolerances are RTOL times the
 #: state's scale: 1 rad (or m) for q, ``SPEED_SCALE`` for v, 1 for a, l_opt for l_M. On Arm26
 #: replaying CMC's excitations 1e-7 keeps within 6e-7 rad of the converged motion until a jump
 #: of BIClong's path length, whose outcome depends on errors of ~1e-5 rad (1e-6: 1.5e-5 rad)
 RTOL = 1e-7
+#: default relative tolerance of the compiled integrator: its explicit steps across the kink of
+#: the activation rate at u = a make activation errors of ~6e-6 at 1e-7 on that replay's first
+#: 0.3 s (over the run 1e-8 keeps within 2.1e-5 rad, 1e-7 within 1.5e-4), and its steps are
+#: cheap
+RTOL_COMPILED = 1e-8
 #: speed scale of the absolute tolerance (rad/s or m/s)
 SPEED_SCALE = 10.0
 #: finite-difference step of the Jacobian, relative (q, v) and of the muscle states
@@ -344,6 +357,61 @@ class _Chain:
         return J
 
 
+def compiled_applies(model: Model) -> str | None:
+    """None when the compiled integrator applies to ``model`` (Thelen 2003 muscles, a linear
+    coupling or none, no moving path points), else what it does not apply to (for a
+    message; :func:`biomech.muscles.forward_compiled.why_not`)."""
+    from biomech.muscles.forward_compiled import why_not
+
+    _check_muscles(model)
+    return why_not(model)
+
+
+def _simulate_compiled(
+    model: Model,
+    chain: _Chain,
+    tt: NDArray[np.float64],
+    u: NDArray[np.float64],
+    y0: NDArray[np.float64],
+    out_t: NDArray[np.float64],
+    t1: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+    progress: Callable[[float], object] | None,
+    coordinates: list[str],
+) -> Simulation:
+    from biomech.muscles import forward_compiled
+
+    n, m = chain.n, chain.m
+    torques = None if chain.torques is None else chain.torques.values
+    start = time.perf_counter()
+    status, reached, Y, lengths, forces, evaluations = forward_compiled.run(
+        model, chain.muscles.muscles, tt, u, torques, chain.tidx, y0, out_t, t1, rtol, atol,
+        progress,
+    )  # fmt: skip
+    seconds = time.perf_counter() - start
+    if status != forward_compiled.OK:
+        raise InvalidInputError(
+            f"the integration failed at t = {reached:.6g} s: the step size fell below the "
+            "smallest step at that time"
+        )
+    return Simulation(
+        t=out_t.copy(),
+        q=Y[:, :n],
+        v=Y[:, n : 2 * n],
+        u=np.array([chain.controls(x) for x in out_t]),
+        a=np.clip(Y[:, 2 * n : 2 * n + m], 0.0, 1.0),
+        fiber_length=Y[:, 2 * n + m :],
+        length=lengths,
+        force=forces,
+        coordinates=coordinates,
+        muscles=[x.name for x in chain.muscles.muscles],
+        method=COMPILED,
+        evaluations=evaluations,
+        seconds=seconds,
+    )
+
+
 def initial_fiber_lengths(model: Model, q: ArrayLike, a: ArrayLike) -> NDArray[np.float64]:
     """The compliant-tendon equilibrium fibre lengths (m,) m at the coordinates q and the
     activations a (zero fibre velocity, :meth:`Musculotendon.equilibrium`)."""
@@ -365,8 +433,8 @@ def simulate(
     fiber_lengths: ArrayLike | None = None,
     torques: Mapping[str, ArrayLike] | None = None,
     times: ArrayLike | None = None,
-    method: str = METHOD,
-    rtol: float = RTOL,
+    method: str | None = None,
+    rtol: float | None = None,
     progress: Callable[[float], object] | None = None,
 ) -> Simulation:
     """Integrate the muscle-driven motion of ``model`` (read from an OpenSim file, with
@@ -388,15 +456,25 @@ def simulate(
             (OpenSim's CoordinateActuator: control x optimal force), linear between samples.
         times: output times (s) inside [t[0], t_end] (default: the control times up to t_end
             and t_end).
-        method: one of ``METHODS``.
-        rtol: relative tolerance of the integrator (absolute: module constants).
-        progress: called with the simulated time at every evaluation of the derivative.
+        method: one of ``METHODS``; default ``"compiled"`` where it applies
+            (:func:`compiled_applies`), else ``METHOD`` (LSODA).
+        rtol: relative tolerance of the integrator (absolute: module constants); default
+            ``RTOL_COMPILED`` for the compiled integrator, ``RTOL`` for the others.
+        progress: called with the simulated time at every evaluation of the derivative (the
+            compiled integrator: every ``forward_compiled.CHUNK`` control intervals).
     """
     tt, u = check_controls(model, t, excitations)
     muscles = _check_muscles(model)
     names = [m.name for m in muscles]
-    if method not in METHODS:
+    if method is not None and method not in METHODS:
         raise InvalidInputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    why = compiled_applies(model)
+    if method is None:
+        method = COMPILED if why is None else METHOD
+    elif method == COMPILED and why is not None:
+        raise InvalidInputError(f"the compiled integrator does not apply to {why}")
+    if rtol is None:
+        rtol = RTOL_COMPILED if method == COMPILED else RTOL
     if not (np.isfinite(rtol) and 1e-13 <= rtol <= 1e-2):
         raise InvalidInputError(f"rtol must be in [1e-13, 1e-2], got {rtol}")
     t0 = float(tt[0])
@@ -462,6 +540,10 @@ def simulate(
     chain.progress = progress
     scale = np.concatenate([np.ones(n), np.full(n, SPEED_SCALE), np.ones(m), chain.muscles.l_opt])
     y0 = np.concatenate([q, v, a, lM])
+    if method == COMPILED:
+        return _simulate_compiled(
+            model, chain, tt, u, y0, out_t, t1, rtol, rtol * scale, progress, coordinates
+        )
     kw = {"jac": chain.jacobian} if method in ("BDF", "Radau", "LSODA") else {}
     start = time.perf_counter()
     with np.errstate(all="ignore"):  # a rejected trial step may overflow in the error norm

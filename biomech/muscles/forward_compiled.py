@@ -1,0 +1,534 @@
+"""The forward simulation of :mod:`biomech.muscles.forward` compiled end to end (numba): the
+state derivative and the integrator, with no Python between two steps.
+
+The derivative is exactly that of ``forward._Chain``: for y = (q, v, a, l_M),
+
+    dq/dt = v,   da/dt = activation_rate(u(t), a),   dl_M/dt = v_M(l_MT(q), a, l_M),
+    Q = tau(t) - (dl/dq)^T F_T,   M(q) dv/dt = Q - h(q, v)      (eq. 12-14),
+
+with u(t) and tau(t) linear between their samples, the Thelen 2003 kernels of
+:mod:`biomech.muscles.musculotendon` and :mod:`biomech.muscles.activation`, M dv/dt = Q - h
+solved by Cholesky factorisation. A model whose coupling is linear, q_full = A q + b (Arm26's
+is the identity), maps M = A^T M_full A, h = A^T h_full(A q + b, A v) and the frames'
+Jacobians J A.
+
+The integrator is Dormand-Prince 5(4) (the scheme, error norm and step control of SciPy's
+``RK45``: the RMS norm of the embedded error over atol + rtol max(|y_n|, |y_n+1|), safety 0.9,
+step factors in [0.2, 10], the exponent -1/5, Hairer's initial step), explicit like OpenSim's
+Runge-Kutta-Merson. It integrates segment by segment between the control sample times: the
+excitations and torques are piecewise linear with a kink every ~2 ms, and a step across a kink
+has a low-order local error (the time derivative of the excitation jumps) that the error
+control answers with rejected and shortened steps, so every step ends at the next sample at the
+latest (on Arm26 at rtol 1e-7: 6704 evaluations and 1.4e-6 rad from the converged motion,
+against 6950 and 6.9e-5 rad across the kinks). The derivative is continuous across a kink, so
+the last stage of one segment is the first of the next (first-same-as-last) and a step size
+clipped to a sample does not shrink the next one. An output time inside a step takes the
+step's fourth-order continuous extension (SciPy's RK45 dense output) and one evaluation there
+for the path lengths and tendon forces, instead of a breakpoint that would cost a step (six
+evaluations).
+
+numba caches :func:`integrate` with the kernels it calls built in (the paths, the wraps, the
+tree, the muscles) and checks only this module's file: after changing one of those modules
+alone, delete this module's ``__pycache__/forward_compiled*.nbi`` and ``.nbc`` files to
+recompile it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from biomech import tree
+from biomech.errors import UnsupportedFeatureError
+from biomech.muscles.activation import _constants, thelen_rate
+from biomech.muscles.musculotendon import thelen_fiber
+from biomech.muscles.path import Muscle, _packing
+from biomech.muscles.path_packed import lengths_and_jacobians
+
+if TYPE_CHECKING:
+    from biomech.models.model import Model
+
+#: Dormand-Prince 5(4) tableau (SciPy's RK45)
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
+_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0],
+        [1 / 5, 0.0, 0.0, 0.0, 0.0],
+        [3 / 40, 9 / 40, 0.0, 0.0, 0.0],
+        [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+    ]
+)
+_B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+#: its continuous extension (SciPy's RK45 ``P``): y(t + x h) = y + h sum_s K_s sum_c P[s, c]
+#: x^(c+1), fourth order
+_P = np.array(
+    [
+        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)
+#: step control: safety factor and the bounds of the step-size factor (SciPy's RK45)
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+#: integration status codes
+OK, STEP_TOO_SMALL, PATH_FAILED = 0, 1, 2
+#: breakpoints integrated per call of the compiled integrator (progress reported between)
+CHUNK = 64
+#: the columns of the muscle constants: ``Musculotendon.thelen_constants`` and the activation
+#: time constants (s) and minimum activation
+N_CONSTANTS = 16
+
+
+def pack_muscles(muscles: Sequence[Muscle]) -> NDArray[np.float64]:
+    """(m, N_CONSTANTS): per Thelen 2003 muscle the arguments of ``thelen_fiber`` after
+    (l_MT, a, l_M) and tau_act, tau_deact (s), minimum_activation."""
+    rows = []
+    for m in muscles:
+        p = _constants(m.kind, dict(m.activation))
+        rows.append(
+            (
+                *m.unit.thelen_constants,
+                p["activation_time_constant"],
+                p["deactivation_time_constant"],
+                p["minimum_activation"],
+            )
+        )
+    return np.array(rows, dtype=float).reshape(len(rows), N_CONSTANTS)
+
+
+def _linear(f: Any) -> tuple[float, float] | None:
+    """(slope, intercept) of a coupling function that is linear in its coordinate (a
+    LinearFunction, Constant, degree-1 polynomial, or a multiple or composition of such),
+    else None."""
+    from biomech.opensim.functions import Composed, Constant, Linear, Multiplier, Polynomial
+
+    if f.is_identity:
+        return 1.0, 0.0
+    if isinstance(f, Linear):
+        return f.slope, f.intercept
+    if isinstance(f, Constant):
+        return 0.0, f.value
+    if isinstance(f, Polynomial) and len(f.coefficients) in (1, 2):
+        c = (0.0, *f.coefficients)[-2:]
+        return c[0], c[1]
+    if isinstance(f, Multiplier):
+        inner = _linear(f.function)
+        return None if inner is None else (f.scale * inner[0], f.scale * inner[1])
+    if isinstance(f, Composed):
+        outer, inner = _linear(f.outer), _linear(f.inner)
+        if outer is None or inner is None:
+            return None
+        return outer[0] * inner[0], outer[0] * inner[1] + outer[1]
+    return None
+
+
+def linear_coupling(model: Model) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """(A (n_full, n), b (n_full,)) with q_full = A q + b when the model's coupling is linear
+    (or the model has none: A = I), else None."""
+    c = getattr(model, "coupling", None)
+    if c is None:
+        return np.eye(model.nv), np.zeros(model.nv)
+    A, b = np.zeros((c.n_full, c.n)), np.zeros(c.n_full)
+    for i, (k, f) in enumerate(zip(c.index, c.functions, strict=True)):
+        line = _linear(f)
+        if line is None:
+            return None
+        A[i, k], b[i] = line
+    return A, b
+
+
+# --- the tree: placements and Jacobians of the path bodies, mass matrix and bias forces ----
+
+
+@njit(cache=True)
+def _tree(
+    q: NDArray[np.float64], v: NDArray[np.float64], geo: tuple[Any, ...]
+) -> tuple[NDArray[np.float64], ...]:
+    """(R (nb, 3, 3), o (nb, 3), J (nb, 6, n), M (n, n), h (n,)) of the path bodies at
+    (q, v) through the linear coupling q_full = A q + b: J = J_full A, M = A^T M_full A,
+    h = A^T h_full(A q + b, A v) (:mod:`biomech.tree`'s kernels on the full model)."""
+    ints, reals, gravity, armature, frame_joint, frame_placement, A, b = geo[5:]
+    nf, n = A.shape
+    qf, vf = b.copy(), np.zeros(nf)
+    for i in range(nf):
+        for k in range(n):
+            qf[i] += A[i, k] * q[k]
+            vf[i] += A[i, k] * v[k]
+    R, o, Jf = tree.placements_jacobians(ints, reals, qf, frame_joint, frame_placement)
+    Mf = tree.crba(ints, reals, armature, qf)
+    hf = tree.nle(ints, reals, gravity, qf, vf)
+    nb = R.shape[0]
+    J = np.zeros((nb, 6, n))
+    M, h = np.zeros((n, n)), np.zeros(n)
+    for i in range(nf):
+        for k in range(n):
+            if A[i, k] == 0.0:
+                continue
+            for f in range(nb):
+                for r in range(6):
+                    J[f, r, k] += Jf[f, r, i] * A[i, k]
+            h[k] += A[i, k] * hf[i]
+            for j in range(nf):
+                for c in range(n):
+                    M[k, c] += A[i, k] * Mf[i, j] * A[j, c]
+    return R, o, J, M, h
+
+
+# --- the derivative -------------------------------------------------------------------------
+
+
+@njit(cache=True, error_model="numpy")
+def _solve_spd(M: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """x with M x = r, M symmetric positive definite (n, n), by Cholesky factorisation."""
+    n = r.size
+    L = np.zeros((n, n))
+    for j in range(n):
+        s = M[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        L[j, j] = math.sqrt(s)
+        for i in range(j + 1, n):
+            s = M[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / L[j, j]
+    x = r.copy()
+    for i in range(n):
+        for k in range(i):
+            x[i] -= L[i, k] * x[k]
+        x[i] /= L[i, i]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            x[i] -= L[k, i] * x[k]
+        x[i] /= L[i, i]
+    return x
+
+
+@njit(cache=True, error_model="numpy")
+def derivative(
+    t: float,
+    y: NDArray[np.float64],
+    seg: int,
+    chain: tuple[Any, ...],
+    out: NDArray[np.float64],
+    lengths_out: NDArray[np.float64],
+    force_out: NDArray[np.float64],
+) -> None:
+    """dy/dt at time t (s) into ``out``, with the controls on their sample interval ``seg``:
+    u = U[seg] + (t - ct[seg]) US[seg] (``chain`` = (ct, U, US, TQ, TS, tidx, P, geo) of
+    :func:`chain_arrays`: US the slopes; TQ, TS the torques on the coordinates ``tidx``; P
+    the muscle constants, :func:`pack_muscles`; a path wrap that cannot be computed goes to
+    geo's failure record, its index and its segment's ends). The path lengths and tendon
+    forces go to ``lengths_out`` and ``force_out``. A non-finite state or
+    derivative gives NaN (an explicit trial step that blew up: rejected by the error
+    control)."""
+    ct, U, US, TQ, TS, tidx, P, geo = chain
+    m = P.shape[0]
+    n = (y.size - 2 * m) // 2
+    for i in range(y.size):
+        if not math.isfinite(y[i]):
+            out[:] = np.nan
+            return
+    q, v = y[:n], y[n : 2 * n]
+    paths, local, dlocal, failure, failure_ends = geo[:5]
+    R, o, J, M, h = _tree(q, v, geo)
+    lengths, dl, failed, ends = lengths_and_jacobians(paths, R, o, J, q, local, dlocal)
+    if failed >= 0:
+        failure[0] = failed
+        failure_ends[:] = ends
+        out[:] = np.nan
+        return
+    dt = t - ct[seg]
+    Q = np.zeros(n)
+    for k in range(tidx.size):
+        Q[tidx[k]] += TQ[seg, k] + dt * TS[seg, k]
+    for i in range(m):
+        a = min(max(y[2 * n + i], 0.0), 1.0)
+        p = P[i]
+        u = U[seg, i] + dt * US[seg, i]
+        out[2 * n + i] = thelen_rate(u, a, p[13], p[14], p[15])
+        aa = min(max(a, p[15]), 1.0)
+        vel, F = thelen_fiber(
+            lengths[i], aa, y[2 * n + m + i], p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7],
+            p[8], p[9], p[10], p[11], p[12],
+        )  # fmt: skip
+        out[2 * n + m + i] = vel
+        lengths_out[i], force_out[i] = lengths[i], F
+        for j in range(n):
+            Q[j] -= dl[i, j] * F
+    for j in range(n):
+        out[j] = v[j]
+        Q[j] -= h[j]
+    out[n : 2 * n] = _solve_spd(M, Q)
+    for i in range(y.size):
+        if not math.isfinite(out[i]):
+            out[:] = np.nan
+            return
+
+
+# --- the integrator -------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _rms(x: NDArray[np.float64], scale: NDArray[np.float64]) -> float:
+    s = 0.0
+    for i in range(x.size):
+        r = x[i] / scale[i]
+        s += r * r
+    return math.sqrt(s / x.size)
+
+
+@njit(cache=True, error_model="numpy")
+def initial_step(
+    t0: float,
+    y0: NDArray[np.float64],
+    f0: NDArray[np.float64],
+    span: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+    seg: int,
+    chain: tuple[Any, ...],
+    lengths: NDArray[np.float64],
+    force: NDArray[np.float64],
+) -> float:
+    """Hairer's initial step for order 4 over an interval ``span`` (SciPy's
+    ``select_initial_step``): one evaluation of the derivative."""
+    scale = atol + np.abs(y0) * rtol
+    d0, d1 = _rms(y0, scale), _rms(f0, scale)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    h0 = min(h0, span)
+    f1 = np.empty_like(y0)
+    derivative(t0 + h0, y0 + h0 * f0, seg, chain, f1, lengths, force)
+    d2 = _rms(f1 - f0, scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+    return min(100.0 * h0, h1, span)
+
+
+@njit(cache=True, error_model="numpy")
+def integrate(
+    breaks: NDArray[np.float64],
+    segs: NDArray[np.int64],
+    out_t: NDArray[np.float64],
+    k0: int,
+    k1: int,
+    j: int,
+    y: NDArray[np.float64],
+    f: NDArray[np.float64],
+    h_abs: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+    chain: tuple[Any, ...],
+    Y: NDArray[np.float64],
+    L: NDArray[np.float64],
+    F: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+    force: NDArray[np.float64],
+) -> tuple[int, int, int, float, int]:
+    """Dormand-Prince 5(4) from breakpoint ``k0`` to ``k1`` of ``breaks`` (s): on
+    [breaks[k], breaks[k+1]] the controls' sample interval is ``segs[k]``. The state at the
+    output times ``out_t`` (increasing, from the j-th on) goes to Y, the path lengths to L and
+    the tendon forces to F: a step end's own, or inside a step the continuous extension and
+    one evaluation there. ``y`` and ``f`` (the derivative at y, the first stage) are advanced
+    in place, ``lengths``/``force`` hold those of the last evaluation; ``h_abs`` is the
+    proposed step, 0 at the start (k0 = 0): then f, an output at breaks[0] and the initial
+    step come first (one compiled entry point: numba compiles the whole chain into each).
+    Returns (status, the breakpoint reached, the next output, the next proposed step,
+    evaluations)."""
+    n = y.size
+    failure = chain[7][3]
+    evaluations = 0
+    if h_abs == 0.0:
+        derivative(breaks[0], y, segs[0], chain, f, lengths, force)
+        evaluations += 1
+        if failure[0] >= 0:
+            return PATH_FAILED, k0, j, h_abs, evaluations
+        if j < out_t.size and out_t[j] == breaks[0]:
+            Y[j], L[j], F[j] = y, lengths, force
+            j += 1
+        span = breaks[breaks.size - 1] - breaks[0]
+        h_abs = initial_step(breaks[0], y, f, span, rtol, atol, segs[0], chain, lengths, force)
+        evaluations += 1
+        if failure[0] >= 0:
+            return PATH_FAILED, k0, j, h_abs, evaluations
+    K = np.empty((7, n))
+    y_new = np.empty(n)
+    scale = np.empty(n)
+    err = np.empty(n)
+    y_out, f_out = np.empty(n), np.empty(n)
+    for k in range(k0, k1):
+        t, t_end, seg = breaks[k], breaks[k + 1], segs[k]
+        while t < t_end:
+            min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+            rejected = False
+            while True:
+                if not h_abs >= min_step:  # (also a NaN step from a non-finite start)
+                    return STEP_TOO_SMALL, k, j, h_abs, evaluations
+                clipped = t + h_abs >= t_end
+                t_new = t_end if clipped else t + h_abs
+                h = t_new - t
+                K[0] = f
+                for s in range(1, 6):
+                    for i in range(n):
+                        acc = 0.0
+                        for r in range(s):
+                            acc += _A[s, r] * K[r, i]
+                        y_new[i] = y[i] + h * acc
+                    derivative(t + _C[s] * h, y_new, seg, chain, K[s], lengths, force)
+                    if failure[0] >= 0:
+                        return PATH_FAILED, k, j, h_abs, evaluations
+                for i in range(n):
+                    acc = 0.0
+                    for r in range(6):
+                        acc += _B[r] * K[r, i]
+                    y_new[i] = y[i] + h * acc
+                derivative(t_new, y_new, seg, chain, K[6], lengths, force)
+                evaluations += 6
+                if failure[0] >= 0:
+                    return PATH_FAILED, k, j, h_abs, evaluations
+                for i in range(n):
+                    acc = 0.0
+                    for r in range(7):
+                        acc += K[r, i] * _E[r]
+                    err[i] = acc * h
+                    scale[i] = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
+                norm = _rms(err, scale)
+                if norm < 1.0:
+                    factor = MAX_FACTOR if norm == 0 else min(MAX_FACTOR, SAFETY * norm**-0.2)
+                    if rejected:
+                        factor = min(1.0, factor)
+                    # a step cut short by the breakpoint keeps the size proposed before it
+                    h_abs = max(h * factor, h_abs) if clipped and not rejected else h * factor
+                    break
+                factor = SAFETY * norm**-0.2 if math.isfinite(norm) else MIN_FACTOR
+                h_abs = h * max(MIN_FACTOR, factor)
+                rejected = True
+            while j < out_t.size and out_t[j] <= t_new:
+                if out_t[j] == t_new:
+                    Y[j], L[j], F[j] = y_new, lengths, force
+                else:
+                    x = (out_t[j] - t) / h
+                    for i in range(n):
+                        acc = 0.0
+                        for s in range(7):
+                            p = _P[s]
+                            acc += K[s, i] * (x * (p[0] + x * (p[1] + x * (p[2] + x * p[3]))))
+                        y_out[i] = y[i] + h * acc
+                    derivative(out_t[j], y_out, seg, chain, f_out, L[j], F[j])
+                    evaluations += 1
+                    if failure[0] >= 0:
+                        return PATH_FAILED, k, j, h_abs, evaluations
+                    Y[j] = y_out
+                j += 1
+            t = t_new
+            y[:] = y_new
+            f[:] = K[6]
+    return OK, k1, j, h_abs, evaluations
+
+
+def why_not(model: Model) -> str | None:
+    """None when the compiled chain applies to ``model`` (Thelen 2003 muscles, a linear
+    coupling or none, no moving path points and no conditional points on coupled
+    coordinates), else what it does not apply to (for a message)."""
+    kinds = sorted({m.kind for m in model.muscles or ()} - {"thelen2003"})
+    if kinds:
+        return f"{' and '.join(kinds)} muscles (only thelen2003)"
+    if linear_coupling(model) is None:
+        return "a nonlinear coupling of coordinates (only q_full = A q + b)"
+    pk = _packing(model)
+    if pk.moving or pk.conditions:
+        return "moving path points or conditional points on coupled coordinates"
+    try:
+        tree.pack(model.pin)
+    except UnsupportedFeatureError as e:
+        return str(e)
+    return None
+
+
+def chain_arrays(
+    model: Model,
+    muscles: Sequence[Muscle],
+    ct: NDArray[np.float64],
+    U: NDArray[np.float64],
+    torque_samples: NDArray[np.float64] | None,
+    tidx: NDArray[np.intp],
+) -> tuple[Any, ...]:
+    """The ``chain`` argument of :func:`derivative`: (control times, excitation samples and
+    slopes, torque samples, slopes and coordinates, muscle constants, geometry: the packed
+    paths, the points' positions in their bodies, their (empty) derivatives, the failure
+    record, the packed tree, the path bodies' frames in it and the linear coupling A, b)."""
+    coupling = linear_coupling(model)
+    assert coupling is not None  # (the caller checks: why_not)
+    pk = _packing(model)
+    tr = tree.pack(model.pin)
+    US = np.diff(U, axis=0) / np.diff(ct)[:, None]
+    if torque_samples is None:
+        TQ, TS = np.zeros((ct.size, 0)), np.zeros((ct.size - 1, 0))
+    else:
+        TQ = np.ascontiguousarray(torque_samples, dtype=float)
+        TS = np.diff(TQ, axis=0) / np.diff(ct)[:, None]
+    local = np.ascontiguousarray(pk.locations, dtype=float)
+    geo = (
+        pk.paths, local, np.zeros((0, 3, model.nv)), np.full(1, -1), np.zeros((2, 3)),
+        tr.ints, tr.reals, tr.gravity, tr.armature, *tr.frames(pk.bodies), *coupling,
+    )  # fmt: skip
+    return ct, U, US, TQ, TS, tidx.astype(np.int64), pack_muscles(muscles), geo
+
+
+def run(
+    model: Model,
+    muscles: Sequence[Muscle],
+    ct: NDArray[np.float64],
+    U: NDArray[np.float64],
+    torque_samples: NDArray[np.float64] | None,
+    tidx: NDArray[np.intp],
+    y0: NDArray[np.float64],
+    out_t: NDArray[np.float64],
+    t1: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+    progress: Callable[[float], object] | None,
+) -> tuple[int, float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], int]:
+    """Integrate from ct[0] to t1 with output at ``out_t`` (in [ct[0], t1]): (status, the time
+    reached, Y (k, y), path lengths (k, m), tendon forces (k, m), evaluations). A path wrap
+    that cannot be computed raises its error (as the path evaluation does)."""
+    from biomech.muscles.path import _failed
+
+    args = chain_arrays(model, muscles, ct, U, torque_samples, tidx)
+    failure, failure_ends = args[-1][3], args[-1][4]
+    m = len(muscles)
+    t0 = float(ct[0])
+    breaks = np.concatenate([[t0], ct[(ct > t0) & (ct < t1)], [t1]])
+    segs = np.clip(np.searchsorted(ct, breaks[:-1], side="right") - 1, 0, ct.size - 2)
+    Y = np.empty((out_t.size, y0.size))
+    L, F = np.empty((out_t.size, m)), np.empty((out_t.size, m))
+    y, f = y0.astype(float).copy(), np.empty(y0.size)
+    lengths, force = np.empty(m), np.empty(m)
+    status, k, j, evaluations, h = OK, 0, 0, 0, 0.0
+    while k < breaks.size - 1:
+        k1 = min(k + CHUNK, breaks.size - 1)
+        status, k, j, h, e = integrate(
+            breaks, segs, out_t, k, k1, j, y, f, h, rtol, atol, args, Y, L, F, lengths, force
+        )
+        evaluations += e
+        if progress is not None:
+            progress(float(breaks[k]))
+        if status != OK:
+            break
+    if status == PATH_FAILED:
+        raise _failed(_packing(model), int(failure[0]), failure_ends)
+    return status, float(breaks[k]) if status != OK else t1, Y, L, F, evaluations
