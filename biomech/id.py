@@ -18,9 +18,9 @@ The pipeline, step by step (each as OpenSim 4.6 does it):
    first one can precede the trial's first time by the resampling's rounding).
 3. **Ground reactions**: each :class:`ExternalLoad` (force, point of application, torque,
    sampled at its own rate) is interpolated in time by a natural cubic spline (OpenSim's
-   ExternalForce: ``GCVSpline(3, ...)``) and taken as the wrench about the ground origin
-   (F, p x F + T) in ground axes (:func:`world_wrenches`, the one place where a wrench is
-   formed).
+   ExternalForce: ``GCVSpline(3, ...)``; compiled: a tridiagonal solve of the second
+   derivatives) and taken as the wrench about the ground origin (F, p x F + T) in ground axes
+   (:func:`world_wrenches`, the one place where a wrench is formed).
 4. **Inverse dynamics** of every sample, tau = M(q) q_ddot + C(q, q_dot) q_dot + g(q) -
    sum_i J_i^T f_i (eq. 23 with the external wrenches, J_i the spatial Jacobian of the joint
    moving body i, f_i its wrench about the ground origin), in the model's independent coordinates:
@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from numba import njit
 from scipy.interpolate import make_interp_spline
 
 from biomech import coupling
@@ -294,9 +295,9 @@ class ExternalLoad:
             data = np.concatenate([self.force, self.point, self.torque], axis=1)
             n = len(self.time)
             if n >= 4:
-                self._splines.append(
-                    make_interp_spline(self.time, data, k=3, bc_type="natural", axis=0)
-                )
+                x = np.ascontiguousarray(self.time)
+                m = _natural_second_derivatives(x, np.ascontiguousarray(data))
+                self._splines.append(lambda s: _natural_cubic(x, data, m, s))
             elif n >= 2:
                 self._splines.append(
                     lambda s: np.column_stack([np.interp(s, self.time, c) for c in data.T])
@@ -305,6 +306,60 @@ class ExternalLoad:
                 self._splines.append(lambda s: np.repeat(data, len(s), axis=0))
         out = np.asarray(self._splines[0](t))
         return out[:, :3], out[:, 3:6], out[:, 6:]
+
+
+@njit(cache=True)
+def _natural_second_derivatives(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The second derivatives M (T, c) at the knots ``x`` (T,) of the natural cubic splines
+    through the columns of ``y`` (T, c): M_0 = M_{T-1} = 0 and, for 0 < i < T - 1,
+
+        h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1}
+            = 6 ((y_{i+1} - y_i) / h_i - (y_i - y_{i-1}) / h_{i-1}),   h_i = x_{i+1} - x_i,
+
+    solved by forward elimination and back substitution (the system is tridiagonal and
+    diagonally dominant)."""
+    n, c = y.shape
+    m = np.zeros((n, c))
+    diag = np.empty(n)
+    rhs = np.empty((n, c))
+    for i in range(1, n - 1):
+        h0, h1 = x[i] - x[i - 1], x[i + 1] - x[i]
+        diag[i] = 2.0 * (h0 + h1)
+        for j in range(c):
+            rhs[i, j] = 6.0 * ((y[i + 1, j] - y[i, j]) / h1 - (y[i, j] - y[i - 1, j]) / h0)
+        if i > 1:
+            w = h0 / diag[i - 1]
+            diag[i] -= w * h0
+            for j in range(c):
+                rhs[i, j] -= w * rhs[i - 1, j]
+    for i in range(n - 2, 0, -1):
+        h1 = x[i + 1] - x[i]
+        for j in range(c):
+            m[i, j] = (rhs[i, j] - h1 * m[i + 1, j]) / diag[i]  # (M_{T-1} = 0)
+    return m
+
+
+@njit(cache=True)
+def _natural_cubic(x: np.ndarray, y: np.ndarray, m: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The natural cubic splines (knots ``x``, values ``y`` (T, c), second derivatives ``m``)
+    at the times ``t``: on [x_k, x_{k+1}] (the end pieces continued outside the knots), with
+    h = x_{k+1} - x_k, A = x_{k+1} - t, B = t - x_k,
+
+        S(t) = (M_k A^3 + M_{k+1} B^3) / (6 h) + (y_k / h - M_k h / 6) A
+               + (y_{k+1} / h - M_{k+1} h / 6) B."""
+    n, c = y.shape
+    out = np.empty((t.size, c))
+    for i in range(t.size):
+        k = min(max(np.searchsorted(x, t[i], side="right") - 1, 0), n - 2)
+        h = x[k + 1] - x[k]
+        a, b = x[k + 1] - t[i], t[i] - x[k]
+        for j in range(c):
+            out[i, j] = (
+                (m[k, j] * a**3 + m[k + 1, j] * b**3) / (6.0 * h)
+                + (y[k, j] / h - m[k, j] * h / 6.0) * a
+                + (y[k + 1, j] / h - m[k + 1, j] * h / 6.0) * b
+            )
+    return out
 
 
 def loads_from_external(loads: ExternalLoads) -> list[ExternalLoad]:

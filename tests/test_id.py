@@ -87,6 +87,31 @@ def test_butterworth_is_scipys_and_halves_at_the_cutoff():
         assert abs(exact - gain) < 1e-3
 
 
+def test_ground_reaction_spline_matches_opensims_cubic_gcvspline():
+    """ExternalLoad.at (a compiled natural cubic spline) = OpenSim's GCVSplineSet(3, ...) (what
+    its ExternalForce interpolates with) on the walk's 600 Hz ground reactions, and SciPy's
+    natural interpolating cubic, between the samples and up to one sample step outside."""
+    from scipy.interpolate import make_interp_spline
+
+    st = osim.Storage(str(DATA / "subject01_walk_grf.mot"))
+    table = bio.read_storage(DATA / "subject01_walk_grf.mot")
+    columns = table.labels[:9]
+    data = np.column_stack([table.column(c) for c in columns])
+    load = bid.ExternalLoad("grf", "calcn_r", table.time, data[:, :3], data[:, 3:6], data[:, 6:9])
+    step = table.time[1] - table.time[0]
+    rng = np.random.default_rng(5)
+    t = np.sort(rng.uniform(table.time[0] - step, table.time[-1] + step, 200))
+    ours = np.hstack(load.at(t))
+    scipy_ = make_interp_spline(table.time, data, k=3, bc_type="natural", axis=0)(t)
+    assert_close(ours, scipy_, SPLINE_REL, "natural cubic vs SciPy")
+    splines = osim.GCVSplineSet(3, st)
+    inside = t[(t >= table.time[0]) & (t <= table.time[-1])][::4]
+    ref = np.array(
+        [[splines.get(c).calcValue(osim.Vector(1, float(v))) for c in columns] for v in inside]
+    )
+    assert_close(np.hstack(load.at(inside)), ref, SPLINE_REL, "natural cubic vs GCVSpline(3)")
+
+
 def test_spline_matches_gcvspline():
     st = osim_filtered("subject01_walk_IK.mot")
     table = bio.read_storage(DATA / "subject01_walk_IK.mot")
