@@ -315,3 +315,17 @@ def test_the_kernel_runs_inside_numba_as_the_wrapper():
 def test_an_unknown_method_is_an_error():
     with pytest.raises(path_ellipsoid.EllipsoidError, match="method must be one of"):
         path_ellipsoid.ellipsoid([0.1, 0, 0], [-0.1, 0, 0], DIMS, 0, 0, "spiral")
+
+
+def test_a_segment_of_no_length_does_not_wrap():
+    """Two coincident path points outside a surface make a segment with no direction: no wrap
+    (it divided by zero, a ZeroDivisionError out of the compiled kernels); inside the surface
+    they are still INSIDE_RADIUS."""
+    p = np.array([0.05, 0.01, 0.0])
+    assert pw.cylinder(p, p, 0.02, 0.1, 0, 0, True) == (pw.NO_WRAP, None, None, 0.0)
+    assert pw.cylinder(p, p, 0.02, 0.1, 0, 1, False)[0] == pw.NO_WRAP
+    assert pw.sphere(p, p, 0.02, 0, 0) == (pw.NO_WRAP, None, None, 0.0)
+    assert pw.sphere(p, p, 0.02, 1, -1)[0] == pw.NO_WRAP
+    inside = np.array([0.01, 0.0, 0.0])
+    assert pw.cylinder(inside, inside, 0.02, 0.1, 0, 0, True)[0] == pw.INSIDE_RADIUS
+    assert pw.sphere(inside, inside, 0.02, 0, 0)[0] == pw.INSIDE_RADIUS

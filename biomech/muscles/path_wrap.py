@@ -210,6 +210,8 @@ def _cylinder(
     pa = _foot(p2)
     if _dot(_sub(p2, pa), _sub(p2, pa)) < r2_:
         return INSIDE_RADIUS, _ZERO, _ZERO, 0.0
+    if p1 == p2:  # a segment of no length has no direction to wrap along
+        return NO_WRAP, _ZERO, _ZERO, 0.0
     near_ok, near0, near1, near2, _ = _intersect_lines(
         p1, p2, (0.0, 0.0, -0.5 * length), (0.0, 0.0, 0.5 * length)
     )
@@ -451,6 +453,8 @@ def _sphere(p1: _T3, p2: _T3, radius: float, axis: int, sign: int) -> tuple[int,
     d1, d2 = _norm(p1), _norm(p2)
     if d1 < radius or d2 < radius:
         return INSIDE_RADIUS, _ZERO, _ZERO, 0.0
+    if p1 == p2:  # a segment of no length has no direction to wrap along
+        return NO_WRAP, _ZERO, _ZERO, 0.0
     ri = _sub(p1, p2)  # the line p2 + l ri, l in (0, 1) between the points
     a, b, c = _dot(ri, ri), 2.0 * _dot(p2, ri), _dot(p2, p2) - radius * radius
     disc = b * b - 4.0 * a * c
