@@ -56,7 +56,17 @@ from numba.np.linalg import _LAPACK, F_INT_nptype
 from numpy.typing import ArrayLike, NDArray
 
 from biomech.errors import BiomechError
-from biomech.muscles.path_wrap import INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, ROUNDOFF, Wrap
+from biomech.muscles.path_wrap import (
+    INSIDE_RADIUS,
+    MANDATORY_WRAP,
+    NO_WRAP,
+    ROUNDOFF,
+    Wrap,
+    _add,
+    _cross,
+    _dot,
+    _sub,
+)
 
 #: the path wrap methods OpenSim accepts (its default is hybrid); the kernel takes the index
 METHODS = ("hybrid", "midpoint", "axial")
@@ -101,26 +111,6 @@ _GESV = _LAPACK().numba_xgesv(types.float64)  # LAPACK's dgesv, as numba's np.li
 class EllipsoidError(BiomechError):
     """OpenSim's nearest-point iteration did not converge (OpenSim would reuse a stale point),
     or the path on the surface leaves it (OpenSim's length is NaN)."""
-
-
-@njit(cache=True)
-def _add(a: _T3, b: _T3) -> _T3:
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
-
-
-@njit(cache=True)
-def _sub(a: _T3, b: _T3) -> _T3:
-    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
-
-
-@njit(cache=True)
-def _dot(a: _T3, b: _T3) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-@njit(cache=True)
-def _cross(a: _T3, b: _T3) -> _T3:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
 @njit(cache=True)
