@@ -30,6 +30,7 @@ from numba import njit
 import biomech.dynamics as _dyn
 from biomech import validate
 from biomech.errors import InvalidInputError, UnknownFrameError, URDFError
+from biomech.first_use import compiling
 from biomech.models.model import Model
 from biomech.opensim import functions as fn
 from biomech.tree import Tree, rnea_into, subtract_wrenches_into, world_into
@@ -530,9 +531,10 @@ class _Batch:
         """(q_full, qd_full, qdd_full, f') (each (T, n_full)) from q, v, a (T, n),
         C-contiguous float64."""
         tab = self.table
-        qf, vf, af, d1, fix, finite = _coupled_state(
-            tab.points, tab.start, tab.rows, self.kind, self.which, self.index, q, v, a
-        )
+        with compiling("the inverse dynamics kernels", _coupled_state):
+            qf, vf, af, d1, fix, finite = _coupled_state(
+                tab.points, tab.start, tab.rows, self.kind, self.which, self.index, q, v, a
+            )
         if not finite:
             raise InvalidInputError("q, v, a have non-finite entries (NaN or inf)")
         for i, function in self.others:
@@ -605,10 +607,11 @@ def coupled_rnea(
     gravity = np.r_[pm.gravity.linear, pm.gravity.angular]
     if body_joint is None:
         body_joint, wrench = np.zeros(0, dtype=np.int64), np.zeros((len(qf), 0, 6))
-    return _coupled_rnea(
-        tree.ints, tree.reals, gravity, np.asarray(pm.armature, dtype=float), qf, vf, af, d1,
-        index, n, np.asarray(body_joint, dtype=np.int64), np.ascontiguousarray(wrench, float),
-    )  # fmt: skip
+    with compiling("the inverse dynamics kernels", _coupled_rnea):
+        return _coupled_rnea(
+            tree.ints, tree.reals, gravity, np.asarray(pm.armature, dtype=float), qf, vf, af, d1,
+            index, n, np.asarray(body_joint, dtype=np.int64), np.ascontiguousarray(wrench, float),
+        )  # fmt: skip
 
 
 @njit(cache=True)

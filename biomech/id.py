@@ -43,6 +43,7 @@ from scipy.interpolate import make_interp_spline
 
 from biomech import coupling
 from biomech.errors import InvalidInputError
+from biomech.first_use import compiling
 from biomech.io import forceplates as fp
 from biomech.io.c3d import Recording
 from biomech.io.errors import ColumnError, TrialError
@@ -491,7 +492,8 @@ def inverse_dynamics(model, kin: Kinematics, loads=()) -> np.ndarray:
             {f for load in loads for f in (load.force_frame, load.point_frame)} - {"ground"}
         )
         if frames:
-            R, o = frame_placements_batch(tree.ints, tree.reals, qf, *tree.frames(frames))
+            with compiling("the inverse dynamics kernels", frame_placements_batch):
+                R, o = frame_placements_batch(tree.ints, tree.reals, qf, *tree.frames(frames))
 
         def placement(frame: str):
             k = frames.index(frame)

@@ -45,6 +45,7 @@ from numpy.typing import NDArray
 
 from biomech import tree
 from biomech.errors import UnsupportedFeatureError
+from biomech.first_use import compiling
 from biomech.muscles.activation import _constants, thelen_rate
 from biomech.muscles.musculotendon import thelen_fiber
 from biomech.muscles.path import Muscle, _packing
@@ -521,9 +522,10 @@ def run(
     status, k, j, evaluations, h = OK, 0, 0, 0, 0.0
     while k < breaks.size - 1:
         k1 = min(k + CHUNK, breaks.size - 1)
-        status, k, j, h, e = integrate(
-            breaks, segs, out_t, k, k1, j, y, f, h, rtol, atol, args, Y, L, F, lengths, force
-        )
+        with compiling("the forward simulation kernels", integrate):
+            status, k, j, h, e = integrate(
+                breaks, segs, out_t, k, k1, j, y, f, h, rtol, atol, args, Y, L, F, lengths, force
+            )
         evaluations += e
         if progress is not None:
             progress(float(breaks[k]))

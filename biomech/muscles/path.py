@@ -50,6 +50,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from biomech.errors import BiomechError, InvalidInputError
+from biomech.first_use import compiling
 from biomech.muscles import path_ellipsoid, path_packed
 from biomech.muscles.musculotendon import Musculotendon
 from biomech.muscles.path_packed import CONDITIONAL_TOLERANCE as CONDITIONAL_TOLERANCE
@@ -406,7 +407,8 @@ def _evaluate(model: Model, q: ArrayLike, jacobians: bool) -> tuple[np.ndarray, 
     """(l (m,), dl/dq (m, n)): dl/dq as in the module doc, summed body by body
     (:func:`biomech.muscles.path_packed.lengths_and_jacobians`)."""
     pk, args = _inputs(model, q, jacobians)
-    lengths, dl, failed, ends = path_packed.lengths_and_jacobians(pk.paths, *args)
+    with compiling("the muscle path kernels", path_packed.lengths_and_jacobians):
+        lengths, dl, failed, ends = path_packed.lengths_and_jacobians(pk.paths, *args)
     if failed >= 0:
         raise _failed(pk, failed, ends)
     return lengths, dl
@@ -432,9 +434,10 @@ class _Current:
 def _current_paths(model: Model, q: ArrayLike) -> list[_Current]:
     """The current path of every muscle at q (:func:`biomech.muscles.path_packed.path_nodes`)."""
     pk, (R, o, _, x, local, _) = _inputs(model, q, False)
-    first, p, latest, body, where, source, wrap, wlen, failed, ends = path_packed.path_nodes(
-        pk.paths, R, o, x, local
-    )
+    with compiling("the muscle path kernels", path_packed.path_nodes):
+        first, p, latest, body, where, source, wrap, wlen, failed, ends = path_packed.path_nodes(
+            pk.paths, R, o, x, local
+        )
     if failed >= 0:
         raise _failed(pk, failed, ends)
     out = []
