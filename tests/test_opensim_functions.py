@@ -7,6 +7,7 @@ import pytest
 
 from biomech.opensim import functions as fn
 from tests.tolerances import (
+    FEW_ULPS,
     FINITE_DIFF2_ABS,
     FINITE_DIFF2_REL,
     FINITE_DIFF_ABS,
@@ -110,3 +111,26 @@ def test_functions_round_trip_through_plain_data(rng):
         g = fn.from_dict(fn.to_dict(f))
         xs = rng.uniform(-3, 3, 10)
         assert np.array_equal(np.array(f.eval(xs)), np.array(g.eval(xs)))
+
+
+def test_line_is_the_value_and_slope_of_the_linear_functions():
+    """Function.line() (used to recognise a linear coupling, q_full = A q + b) agrees with each
+    function's own eval at two abscissae, for the linear ones and their multiples and
+    compositions; a curve and a quadratic are not lines."""
+    lines = [
+        fn.Constant(0.3),
+        fn.Linear(-0.5, 0.2),
+        fn.Polynomial((2.0, -1.0)),
+        fn.Polynomial((0.7,)),
+        fn.Multiplier(fn.Linear(1.5, -0.1), 0.4),
+        fn.Composed(fn.Linear(2.0, 0.5), fn.Multiplier(fn.Constant(1.0), 3.0)),
+    ]
+    for f in lines:
+        slope, intercept = f.line()
+        for x in (-0.8, 1.3):
+            value, d1, d2 = f.eval(x)
+            assert abs(value - (slope * x + intercept)) <= FEW_ULPS and abs(d1 - slope) <= FEW_ULPS
+            assert d2 == 0.0
+    curve = fn.SimmSpline([0.0, 0.5, 1.0, 1.5], [0.0, 0.2, 0.1, 0.4])
+    for f in (fn.Polynomial((1.0, 0.0, 0.0)), curve, fn.Composed(curve, fn.Linear(1.0, 0.0))):
+        assert f.line() is None

@@ -109,32 +109,6 @@ def pack_muscles(muscles: Sequence[Muscle]) -> NDArray[np.float64]:
     return np.array(rows, dtype=float).reshape(len(rows), N_CONSTANTS)
 
 
-def _linear(f: Any) -> tuple[float, float] | None:
-    """(slope, intercept) of a coupling function that is linear in its coordinate (a
-    LinearFunction, Constant, degree-1 polynomial, or a multiple or composition of such),
-    else None."""
-    from biomech.opensim.functions import Composed, Constant, Linear, Multiplier, Polynomial
-
-    if f.is_identity:
-        return 1.0, 0.0
-    if isinstance(f, Linear):
-        return f.slope, f.intercept
-    if isinstance(f, Constant):
-        return 0.0, f.value
-    if isinstance(f, Polynomial) and len(f.coefficients) in (1, 2):
-        c = (0.0, *f.coefficients)[-2:]
-        return c[0], c[1]
-    if isinstance(f, Multiplier):
-        inner = _linear(f.function)
-        return None if inner is None else (f.scale * inner[0], f.scale * inner[1])
-    if isinstance(f, Composed):
-        outer, inner = _linear(f.outer), _linear(f.inner)
-        if outer is None or inner is None:
-            return None
-        return outer[0] * inner[0], outer[0] * inner[1] + outer[1]
-    return None
-
-
 def linear_coupling(model: Model) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
     """(A (n_full, n), b (n_full,)) with q_full = A q + b when the model's coupling is linear
     (or the model has none: A = I), else None."""
@@ -143,7 +117,7 @@ def linear_coupling(model: Model) -> tuple[NDArray[np.float64], NDArray[np.float
         return np.eye(model.nv), np.zeros(model.nv)
     A, b = np.zeros((c.n_full, c.n)), np.zeros(c.n_full)
     for i, (k, f) in enumerate(zip(c.index, c.functions, strict=True)):
-        line = _linear(f)
+        line = (1.0, 0.0) if f.is_identity else f.line()
         if line is None:
             return None
         A[i, k], b[i] = line

@@ -77,6 +77,11 @@ class Function:
         """The parameters that define the function (written to and read from sidecars)."""
         raise NotImplementedError
 
+    def line(self) -> tuple[float, float] | None:
+        """(slope, intercept) when the function is linear in x, f(x) = slope x + intercept,
+        else None."""
+        return None
+
     @property
     def is_identity(self) -> bool:
         return False
@@ -100,6 +105,9 @@ class Constant(Function):
     def pieces(self) -> Pieces:
         return Pieces(np.zeros(0), np.zeros(1), np.array([[self.value], [0.0], [0.0], [0.0]]))
 
+    def line(self) -> tuple[float, float]:
+        return 0.0, self.value
+
 
 @dataclass(frozen=True)
 class Linear(Function):
@@ -121,6 +129,9 @@ class Linear(Function):
         a = np.array([[self.intercept], [self.slope], [0.0], [0.0]])
         return Pieces(np.zeros(0), np.zeros(1), a)
 
+    def line(self) -> tuple[float, float]:
+        return self.slope, self.intercept
+
     @property
     def is_identity(self) -> bool:
         return self.slope == 1.0 and self.intercept == 0.0
@@ -140,6 +151,12 @@ class Polynomial(Function):
 
     def params(self) -> dict[str, Any]:
         return {"coefficients": list(self.coefficients)}
+
+    def line(self) -> tuple[float, float] | None:
+        if len(self.coefficients) not in (1, 2):
+            return None
+        slope, intercept = (0.0, *self.coefficients)[-2:]
+        return slope, intercept
 
 
 @dataclass(frozen=True)
@@ -161,6 +178,10 @@ class Multiplier(Function):
         if inner is None or inner.scale != 1.0:  # s1 (s2 f) is not (s1 s2) f to the bit
             return None
         return Pieces(inner.knots, inner.origin, inner.a, self.scale)
+
+    def line(self) -> tuple[float, float] | None:
+        inner = self.function.line()
+        return None if inner is None else (self.scale * inner[0], self.scale * inner[1])
 
 
 class _Knots(Function):
@@ -348,6 +369,12 @@ class Composed(Function):
 
     def params(self) -> dict[str, Any]:
         return {"outer": to_dict(self.outer), "inner": to_dict(self.inner)}
+
+    def line(self) -> tuple[float, float] | None:
+        outer, inner = self.outer.line(), self.inner.line()
+        if outer is None or inner is None:
+            return None
+        return outer[0] * inner[0], outer[0] * inner[1] + outer[1]
 
 
 KINDS: dict[str, Callable[[dict[str, Any]], Function]] = {
