@@ -38,6 +38,9 @@ from tests.tolerances import (
     FORWARD_Q_RAD,
     FORWARD_REPLAY_ACTIVATION,
     FORWARD_REPLAY_Q_RAD,
+    IMEX_REPLAY_ACTIVATION,
+    IMEX_REPLAY_FIBER_M,
+    IMEX_REPLAY_Q_RAD,
 )
 
 pytestmark = pytest.mark.usefixtures("osim_cwd")
@@ -98,7 +101,7 @@ def step_excitation():
 @pytest.mark.parametrize(
     ("kind", "method"),
     [("thelen2003", "LSODA"), ("thelen2003", "BDF"), ("thelen2003", "Radau"),
-     ("thelen2003", "compiled"), ("millard2012", "LSODA")],
+     ("thelen2003", "compiled"), ("thelen2003", "imex"), ("millard2012", "LSODA")],
 )  # fmt: skip
 def test_isometric_step_matches_opensim_manager(kind, method, tmp_path):
     path = isometric_file(kind, tmp_path)
@@ -164,7 +167,8 @@ def test_arm26_replay_matches_opensim_manager(tmp_path):
     """Arm26 (its cylinders; the ellipsoid wraps left out) driven by CMC's excitations and
     reserve torques: biomech and OpenSim's Manager from the same initial state integrate the
     same equations, so they agree to their integrators' accuracy (accuracy 1e-9 against
-    LSODA at rtol 1e-8 and the compiled Dormand-Prince, the default here, at rtol 1e-9)."""
+    LSODA at rtol 1e-8, the compiled Dormand-Prince, the default here, at rtol 1e-9 and the
+    compiled "imex" at rtol 1e-10)."""
     path = arm26_file(tmp_path, ellipsoids=False)
     model = read(path)
     controls, states, excitations, torques, (q0, v0, a0, l0) = cmc_run(model)
@@ -173,7 +177,7 @@ def test_arm26_replay_matches_opensim_manager(tmp_path):
         path, controls.time, excitations, times, model.coordinate_names, q0, v0, a0, l0, torques
     )
     assert np.ptp(ref.q[:, 1]) > 0.05  # the elbow flexes
-    for method, rtol in (("LSODA", 1e-8), (None, 1e-9)):
+    for method, rtol in (("LSODA", 1e-8), (None, 1e-9), ("imex", 1e-10)):
         sim = simulate(
             model, controls.time, excitations, q0=q0, v0=v0, a0=a0, fiber_lengths=l0,
             t_end=times[-1], torques=torques, times=times, rtol=rtol, method=method,
@@ -265,6 +269,8 @@ def test_arm26_replay_of_cmc_against_cmc_and_opensim_manager(tmp_path):
     tight second source is therefore the Manager run in the test; against CMC the bounds say how
     far the replay is: activations follow the excitations alone (within CMC_ACTIVATION), the
     elbow lags (within CMC_REPLAY_Q_RAD over the window) and the fibre lengths follow the motion.
+    The "imex" integrator at its default tolerance follows the same Manager run in less than
+    half the evaluations.
     """
     path = arm26_file(tmp_path, ellipsoids=True)
     model = read(path)
@@ -281,6 +287,16 @@ def test_arm26_replay_of_cmc_against_cmc_and_opensim_manager(tmp_path):
     np.testing.assert_allclose(sim.q, ref.q, rtol=0, atol=FORWARD_REPLAY_Q_RAD)
     np.testing.assert_allclose(sim.a, ref.a, rtol=0, atol=FORWARD_REPLAY_ACTIVATION)
     np.testing.assert_allclose(sim.fiber_length, ref.fiber_length, rtol=0, atol=FORWARD_FIBER_M)
+    imex = simulate(
+        model, controls.time, excitations, q0=q0, v0=v0, a0=a0, fiber_lengths=l0,
+        t_end=times[-1], torques=torques, times=times, method="imex",
+    )  # fmt: skip
+    assert imex.method == "imex" and imex.evaluations < 0.5 * sim.evaluations
+    np.testing.assert_allclose(imex.q, ref.q, rtol=0, atol=IMEX_REPLAY_Q_RAD)
+    np.testing.assert_allclose(imex.a, ref.a, rtol=0, atol=IMEX_REPLAY_ACTIVATION)
+    np.testing.assert_allclose(
+        imex.fiber_length, ref.fiber_length, rtol=0, atol=IMEX_REPLAY_FIBER_M
+    )
     names, k = model.muscles.names(), len(times)
     cmc_q = np.column_stack([states.column(c)[:k] for c in model.coordinate_names])
     cmc_a = np.column_stack([states.column(f"{m}.activation")[:k] for m in names])

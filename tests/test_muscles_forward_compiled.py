@@ -1,7 +1,9 @@
 """The compiled forward chain (biomech.muscles.forward_compiled): its derivative against the
 Python chain's at random states, its integrator against SciPy's RK45 (the same scheme, error
-norm and step control: the same steps), and where it applies. Its agreement with OpenSim's
-Manager is in test_muscles_forward.py (the isometric step and the Arm26 replay)."""
+norm and step control: the same steps), the "imex" integrator's tableau against the order
+conditions and its implicit stages against the Python chain's fibre rates, and where they
+apply. Their agreement with OpenSim's Manager is in test_muscles_forward.py (the isometric step
+and the Arm26 replay)."""
 
 import numpy as np
 import pytest
@@ -27,7 +29,12 @@ from tests.test_muscles_forward import (
     read,
     step_excitation,
 )
-from tests.tolerances import COMPILED_CHAIN_REL, COMPILED_RK45_REL
+from tests.tolerances import (
+    COMPILED_CHAIN_REL,
+    COMPILED_RK45_REL,
+    IMEX_STAGE_RESIDUAL,
+    IMEX_TABLEAU,
+)
 
 pytestmark = pytest.mark.usefixtures("osim_cwd")
 
@@ -111,6 +118,70 @@ def test_compiled_steps_are_scipys_rk45(tmp_path):
     np.testing.assert_allclose(Y, ref.y.T, rtol=COMPILED_RK45_REL, atol=1e-12)
     l_ref = np.array([_evaluate(model, x, False)[0] for x in dense.q])
     np.testing.assert_allclose(dense.length, l_ref, rtol=COMPILED_CHAIN_REL)
+
+
+def test_imex_tableau_meets_the_order_conditions():
+    """ARK3(2)4L[2]SA: both tableaux consistent with the stage times, third order each and
+    coupled (the conditions up to order 3 with the shared weights), the embedded weights second
+    order, the implicit part stiffly accurate (its last row the weights) and L-stable: its
+    stability function R(z) = 1 + z b^T (I - z A)^-1 1, the last stage of (I - z A)^-1 1 (stiffly
+    accurate), is at most 1 in modulus on the imaginary axis and vanishes at infinity (as
+    1/z)."""
+    fc = forward_compiled
+    b, bh, c = fc._BI, fc._BH, fc._CI
+    for A in (fc._AE, fc._AI):
+        np.testing.assert_allclose(A.sum(axis=1), c, atol=IMEX_TABLEAU)
+        for weights, conditions in ((b, 3), (bh, 2)):
+            assert abs(weights.sum() - 1.0) < IMEX_TABLEAU
+            assert abs(weights @ c - 0.5) < IMEX_TABLEAU
+            if conditions == 3:
+                assert abs(b @ c**2 - 1 / 3) < IMEX_TABLEAU
+                for A2 in (fc._AE, fc._AI):  # (the coupled conditions: b A^[nu] c)
+                    assert abs(b @ A2 @ c - 1 / 6) < IMEX_TABLEAU
+    assert np.all(np.triu(fc._AE) == 0.0)  # explicit
+    assert np.all(np.triu(fc._AI, 1) == 0.0) and np.all(np.diag(fc._AI)[1:] == fc._GAMMA)
+    np.testing.assert_array_equal(fc._AI[-1], b)
+    assert abs(bh @ c**2 - 1 / 3) > 1e-3  # (the embedded pair is of lower order)
+
+    def R(z):
+        return np.linalg.solve(np.eye(4) - z * fc._AI, np.ones(4))[-1]
+
+    z = -1.0
+    assert abs(R(z) - (1.0 + z * b @ np.linalg.solve(np.eye(4) - z * fc._AI, np.ones(4)))) < 1e-15
+    assert max(abs(R(1j * y)) for y in np.logspace(-3, 6, 200)) <= 1.0 + IMEX_TABLEAU
+    assert abs(R(-1e4)) < 1e-3 and abs(R(-1e8)) < 1e-7
+
+
+def test_imex_stage_solves_the_implicit_fibre_equation(tmp_path):
+    """Arm26 with CMC's excitations: at random states and stage sizes (h gamma up to 5 ms, far
+    beyond the explicit steps the stiff fibres allow) the implicit stage's fibre lengths solve
+    Z = base + h gamma v_M(Z), with v_M the Python chain's fibre rate at the state with Z, and
+    its other rates are the Python chain's."""
+    model = read(arm26_file(tmp_path, ellipsoids=False))
+    controls, _, excitations, torques, (q0, _, _, l0) = cmc_run(model)
+    tt, u = check_controls(model, controls.time, excitations)
+    tidx = np.arange(model.nv)
+    TQ = np.column_stack([torques[c] for c in model.coordinate_names])
+    chain = _Chain(model, _Excitations(tt, u), _Excitations(tt, TQ), tidx)
+    args = forward_compiled.chain_arrays(model, chain.muscles.muscles, tt, u, TQ, tidx)
+    n, m = model.nv, chain.m
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        q = q0 + rng.uniform(-0.2, 1.2, n)
+        y = np.concatenate([q, rng.normal(0, 2.0, n), rng.uniform(0.0, 1.0, m), l0])
+        base = l0 * rng.uniform(0.9, 1.1, m)
+        hg = float(rng.uniform(1e-4, 5e-3))
+        tol = np.full(m, 1e-12)
+        t = float(rng.uniform(tt[0], tt[-1]))
+        seg = int(np.clip(np.searchsorted(tt, t, side="right") - 1, 0, tt.size - 2))
+        out, lengths, force = np.empty(y.size), np.empty(m), np.empty(m)
+        assert forward_compiled._stage(t, y, base, hg, tol, seg, args, out, lengths, force)
+        ref = chain(t, y)  # (y now holds the stage's Z)
+        z, rate = y[2 * n + m :], ref[2 * n + m :]
+        assert np.all(np.abs(z - base - hg * rate) <= IMEX_STAGE_RESIDUAL * tol + 1e-15)
+        assert np.max(np.abs(z - base)) > 1e-4  # the fibres moved: a real solve
+        scale = np.abs(ref).max()
+        np.testing.assert_allclose(out, ref, rtol=0, atol=COMPILED_CHAIN_REL * scale)
 
 
 def test_where_the_compiled_integrator_applies(tmp_path):

@@ -379,3 +379,14 @@ COMPILED_CHAIN_REL = 1e-12
 #: the compiled Dormand-Prince 5(4) vs SciPy's RK45 on one control interval (the same steps:
 #: the states agree to rounding accumulated over the steps)
 COMPILED_RK45_REL = 1e-10
+#: the ARK3(2)4L[2]SA tableau's order conditions (rational coefficients in double precision)
+IMEX_TABLEAU = 1e-14
+#: the implicit fibre stage: residual of Z = base + h gamma v_M(Z), relative to the fibre's
+#: Newton stopping step (a fraction of its error tolerance; quadratic convergence leaves less)
+IMEX_STAGE_RESIDUAL = 1.0
+#: the "imex" integrator at its default rtol (1e-5) on the Arm26 replay with all its wraps
+#: against OpenSim's Manager at accuracy 1e-9 over CMC's first 0.33 s (measured: 2.5e-6 rad,
+#: activations 2.5e-5, fibre lengths 1.3e-6 m)
+IMEX_REPLAY_Q_RAD = 1e-5
+IMEX_REPLAY_ACTIVATION = 1e-4
+IMEX_REPLAY_FIBER_M = 1e-5

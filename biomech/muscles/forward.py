@@ -57,11 +57,12 @@ if TYPE_CHECKING:
 
 #: muscle kinds whose fibre length is the state (OpenSim's equilibrium muscles)
 KINDS = ("thelen2003", "millard2012")
-#: the compiled integrator (:mod:`biomech.muscles.forward_compiled`)
-COMPILED = "compiled"
+#: the compiled integrators (:mod:`biomech.muscles.forward_compiled`): Dormand-Prince 5(4), and
+#: the additive Runge-Kutta scheme implicit in the fibre lengths
+COMPILED, IMEX = "compiled", "imex"
 #: integration methods: those of ``solve_ivp`` (LSODA: stiffness detected automatically) and
-#: the compiled Dormand-Prince 5(4)
-METHODS = ("LSODA", "BDF", "Radau", "RK45", "DOP853", COMPILED)
+#: the compiled ones
+METHODS = ("LSODA", "BDF", "Radau", "RK45", "DOP853", COMPILED, IMEX)
 #: default integration method where the compiled one does not apply
 METHOD = "LSODA"
 #: default relative tolerance of the integrator; the absolute tolerances are RTOL times the
@@ -74,6 +75,10 @@ RTOL = 1e-7
 #: 0.3 s (over the run 1e-8 keeps within 2.1e-5 rad, 1e-7 within 1.5e-4), and its steps are
 #: cheap
 RTOL_COMPILED = 1e-8
+#: default relative tolerance of "imex": on that replay its steps are then one per control
+#: interval (2.2 ms) or shorter, and it keeps within 6e-5 rad of the converged motion on the
+#: first 0.7 s
+RTOL_IMEX = 1e-5
 #: speed scale of the absolute tolerance (rad/s or m/s)
 SPEED_SCALE = 10.0
 #: finite-difference step of the Jacobian, relative (q, v) and of the muscle states
@@ -379,6 +384,7 @@ def _simulate_compiled(
     atol: NDArray[np.float64],
     progress: Callable[[float], object] | None,
     coordinates: list[str],
+    method: str,
 ) -> Simulation:
     from biomech.muscles import forward_compiled
 
@@ -387,7 +393,7 @@ def _simulate_compiled(
     start = time.perf_counter()
     status, reached, Y, lengths, forces, evaluations = forward_compiled.run(
         model, chain.muscles.muscles, tt, u, torques, chain.tidx, y0, out_t, t1, rtol, atol,
-        progress,
+        progress, imex=method == IMEX,
     )  # fmt: skip
     seconds = time.perf_counter() - start
     if status != forward_compiled.OK:
@@ -406,7 +412,7 @@ def _simulate_compiled(
         force=forces,
         coordinates=coordinates,
         muscles=[x.name for x in chain.muscles.muscles],
-        method=COMPILED,
+        method=method,
         evaluations=evaluations,
         seconds=seconds,
     )
@@ -459,7 +465,8 @@ def simulate(
         method: one of ``METHODS``; default ``"compiled"`` where it applies
             (:func:`compiled_applies`), else ``METHOD`` (LSODA).
         rtol: relative tolerance of the integrator (absolute: module constants); default
-            ``RTOL_COMPILED`` for the compiled integrator, ``RTOL`` for the others.
+            ``RTOL_COMPILED`` for "compiled", ``RTOL_IMEX`` for "imex", ``RTOL`` for the
+            others.
         progress: called with the simulated time at every evaluation of the derivative (the
             compiled integrator: every ``forward_compiled.CHUNK`` control intervals).
     """
@@ -471,10 +478,10 @@ def simulate(
     why = compiled_applies(model)
     if method is None:
         method = COMPILED if why is None else METHOD
-    elif method == COMPILED and why is not None:
+    elif method in (COMPILED, IMEX) and why is not None:
         raise InvalidInputError(f"the compiled integrator does not apply to {why}")
     if rtol is None:
-        rtol = RTOL_COMPILED if method == COMPILED else RTOL
+        rtol = {COMPILED: RTOL_COMPILED, IMEX: RTOL_IMEX}.get(method, RTOL)
     if not (np.isfinite(rtol) and 1e-13 <= rtol <= 1e-2):
         raise InvalidInputError(f"rtol must be in [1e-13, 1e-2], got {rtol}")
     t0 = float(tt[0])
@@ -540,9 +547,9 @@ def simulate(
     chain.progress = progress
     scale = np.concatenate([np.ones(n), np.full(n, SPEED_SCALE), np.ones(m), chain.muscles.l_opt])
     y0 = np.concatenate([q, v, a, lM])
-    if method == COMPILED:
+    if method in (COMPILED, IMEX):
         return _simulate_compiled(
-            model, chain, tt, u, y0, out_t, t1, rtol, rtol * scale, progress, coordinates
+            model, chain, tt, u, y0, out_t, t1, rtol, rtol * scale, progress, coordinates, method
         )
     kw = {"jac": chain.jacobian} if method in ("BDF", "Radau", "LSODA") else {}
     start = time.perf_counter()

@@ -81,6 +81,49 @@ _P = np.array(
         [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
     ]
 )
+#: Kennedy and Carpenter's ARK3(2)4L[2]SA (2003): the explicit tableau (``_AE``), the implicit
+#: ESDIRK one (``_AI``, diagonal ``_GAMMA``, L-stable and stiffly accurate: its last row is
+#: the weights ``_BI``), the embedded second-order weights ``_BH`` and the stage times ``_CI``
+_GAMMA = 1767732205903 / 4055673282236
+_AE = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0],
+        [1767732205903 / 2027836641118, 0.0, 0.0, 0.0],
+        [5535828885825 / 10492691773637, 788022342437 / 10882634858940, 0.0, 0.0],
+        [
+            6485989280629 / 16251701735622,
+            -4246266847089 / 9704473918619,
+            10755448449292 / 10357097424841,
+            0.0,
+        ],
+    ]
+)
+_AI = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0],
+        [_GAMMA, _GAMMA, 0.0, 0.0],
+        [2746238789719 / 10658868560708, -640167445237 / 6845629431997, _GAMMA, 0.0],
+        [
+            1471266399579 / 7840856788654,
+            -4482444167858 / 7529755066697,
+            11266239266428 / 11593286722821,
+            _GAMMA,
+        ],
+    ]
+)
+_BI = _AI[3].copy()
+_BH = np.array(
+    [
+        2756255671327 / 12835298489170,
+        -10771552573575 / 22201958757719,
+        9247589265047 / 10645013368117,
+        2193209047091 / 5459859503100,
+    ]
+)
+_CI = np.array([0.0, 1767732205903 / 2027836641118, 3 / 5, 1.0])
+#: the implicit stages' Newton iteration: the most steps, the relative difference step of
+#: dv_M/dl_M, and its stopping step as a fraction of the fibre length's error tolerance
+NEWTON_ITERATIONS, NEWTON_STEP, NEWTON_FRACTION = 20, 1e-7, 1e-3
 #: step control: safety factor and the bounds of the step-size factor (SciPy's RK45)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 #: integration status codes
@@ -192,6 +235,105 @@ def _solve_spd(M: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.flo
 
 
 @njit(cache=True, error_model="numpy")
+def _fiber(p: NDArray[np.float64], l_MT: float, a: float, l_M: float) -> tuple[float, float]:
+    """:func:`thelen_fiber` with the constants of one row of :func:`pack_muscles`."""
+    return thelen_fiber(
+        l_MT, a, l_M, p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11],
+        p[12],
+    )  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _implicit_fiber(
+    p: NDArray[np.float64],
+    l_MT: float,
+    a: float,
+    start: float,
+    base: float,
+    hg: float,
+    tol: float,
+) -> tuple[bool, float]:
+    """(converged, Z): the fibre length Z with Z = base + hg v_M(l_MT, a, Z) (an implicit stage
+    of :func:`integrate_imex`), by Newton's iteration from ``start`` with the derivative of v_M
+    in l_M by a forward difference (relative step ``NEWTON_STEP``), until a step is at most
+    ``tol`` (m), at most ``NEWTON_ITERATIONS`` steps."""
+    z = start
+    for _ in range(NEWTON_ITERATIONS):
+        vel = _fiber(p, l_MT, a, z)[0]
+        dz = NEWTON_STEP * max(abs(z), p[1])
+        slope = (_fiber(p, l_MT, a, z + dz)[0] - vel) / dz
+        step = (z - base - hg * vel) / (1.0 - hg * slope)
+        z -= step
+        if not math.isfinite(z):
+            return False, z
+        if abs(step) <= tol:
+            return True, z
+    return False, z
+
+
+@njit(cache=True, error_model="numpy")
+def _stage(
+    t: float,
+    y: NDArray[np.float64],
+    base: NDArray[np.float64],
+    hg: float,
+    tol: NDArray[np.float64],
+    seg: int,
+    chain: tuple[Any, ...],
+    out: NDArray[np.float64],
+    lengths_out: NDArray[np.float64],
+    force_out: NDArray[np.float64],
+) -> bool:
+    """dy/dt at time t (s) into ``out`` (:func:`derivative`), the fibre lengths of y first
+    made implicit when hg > 0: each Z_i = base_i + hg v_M,i(l_MT,i(q), a_i, Z_i) by
+    :func:`_implicit_fiber` (Newton steps down to ``tol``, m), written into y, the rates at
+    them. False where a state, a Newton iteration, a path wrap or the derivative fails (a wrap
+    to geo's failure record)."""
+    ct, U, US, TQ, TS, tidx, P, geo = chain
+    m = P.shape[0]
+    n = (y.size - 2 * m) // 2
+    for i in range(y.size):
+        if not math.isfinite(y[i]):
+            return False
+    q, v = y[:n], y[n : 2 * n]
+    paths, local, dlocal, failure, failure_ends = geo[:5]
+    R, o, J, M, h = _tree(q, v, geo)
+    lengths, dl, failed, ends = lengths_and_jacobians(paths, R, o, J, q, local, dlocal)
+    if failed >= 0:
+        failure[0] = failed
+        failure_ends[:] = ends
+        return False
+    dt = t - ct[seg]
+    Q = np.zeros(n)
+    for k in range(tidx.size):
+        Q[tidx[k]] += TQ[seg, k] + dt * TS[seg, k]
+    for i in range(m):
+        a = min(max(y[2 * n + i], 0.0), 1.0)
+        p = P[i]
+        u = U[seg, i] + dt * US[seg, i]
+        out[2 * n + i] = thelen_rate(u, a, p[13], p[14], p[15])
+        aa = min(max(a, p[15]), 1.0)
+        k = 2 * n + m + i
+        if hg > 0.0:
+            ok, y[k] = _implicit_fiber(p, lengths[i], aa, y[k], base[i], hg, tol[i])
+            if not ok:
+                return False
+        vel, F = _fiber(p, lengths[i], aa, y[k])
+        out[k] = vel
+        lengths_out[i], force_out[i] = lengths[i], F
+        for j in range(n):
+            Q[j] -= dl[i, j] * F
+    for j in range(n):
+        out[j] = v[j]
+        Q[j] -= h[j]
+    out[n : 2 * n] = _solve_spd(M, Q)
+    for i in range(y.size):
+        if not math.isfinite(out[i]):
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
 def derivative(
     t: float,
     y: NDArray[np.float64],
@@ -209,48 +351,9 @@ def derivative(
     forces go to ``lengths_out`` and ``force_out``. A non-finite state or
     derivative gives NaN (an explicit trial step that blew up: rejected by the error
     control)."""
-    ct, U, US, TQ, TS, tidx, P, geo = chain
-    m = P.shape[0]
-    n = (y.size - 2 * m) // 2
-    for i in range(y.size):
-        if not math.isfinite(y[i]):
-            out[:] = np.nan
-            return
-    q, v = y[:n], y[n : 2 * n]
-    paths, local, dlocal, failure, failure_ends = geo[:5]
-    R, o, J, M, h = _tree(q, v, geo)
-    lengths, dl, failed, ends = lengths_and_jacobians(paths, R, o, J, q, local, dlocal)
-    if failed >= 0:
-        failure[0] = failed
-        failure_ends[:] = ends
+    none = np.empty(0)
+    if not _stage(t, y, none, 0.0, none, seg, chain, out, lengths_out, force_out):
         out[:] = np.nan
-        return
-    dt = t - ct[seg]
-    Q = np.zeros(n)
-    for k in range(tidx.size):
-        Q[tidx[k]] += TQ[seg, k] + dt * TS[seg, k]
-    for i in range(m):
-        a = min(max(y[2 * n + i], 0.0), 1.0)
-        p = P[i]
-        u = U[seg, i] + dt * US[seg, i]
-        out[2 * n + i] = thelen_rate(u, a, p[13], p[14], p[15])
-        aa = min(max(a, p[15]), 1.0)
-        vel, F = thelen_fiber(
-            lengths[i], aa, y[2 * n + m + i], p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7],
-            p[8], p[9], p[10], p[11], p[12],
-        )  # fmt: skip
-        out[2 * n + m + i] = vel
-        lengths_out[i], force_out[i] = lengths[i], F
-        for j in range(n):
-            Q[j] -= dl[i, j] * F
-    for j in range(n):
-        out[j] = v[j]
-        Q[j] -= h[j]
-    out[n : 2 * n] = _solve_spd(M, Q)
-    for i in range(y.size):
-        if not math.isfinite(out[i]):
-            out[:] = np.nan
-            return
 
 
 # --- the integrator -------------------------------------------------------------------------
@@ -415,6 +518,146 @@ def integrate(
     return OK, k1, j, h_abs, evaluations
 
 
+@njit(cache=True, error_model="numpy")
+def integrate_imex(
+    breaks: NDArray[np.float64],
+    segs: NDArray[np.int64],
+    out_t: NDArray[np.float64],
+    k0: int,
+    k1: int,
+    j: int,
+    y: NDArray[np.float64],
+    f: NDArray[np.float64],
+    h_abs: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+    chain: tuple[Any, ...],
+    Y: NDArray[np.float64],
+    L: NDArray[np.float64],
+    F: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+    force: NDArray[np.float64],
+) -> tuple[int, int, int, float, int]:
+    """:func:`integrate` (the same arguments, returns and segments) with the additive
+    Runge-Kutta scheme ARK3(2)4L[2]SA: explicit in (q, v, a), implicit in the fibre lengths,
+    whose rates are stiff (a weakly activated fibre on its tendon relaxes in well under a
+    millisecond). Stage s: X_s = x_n + h sum_r AE[s, r] g_r and Z_s = z_n + h sum_r AI[s, r]
+    k_r + h gamma k_s (each muscle's own scalar equation, :func:`_implicit_fiber`, after the
+    paths at X_s's q); the step ends at x_n + h sum b_r g_r and Z_4 (stiffly accurate); the
+    error is h sum (b_r - bh_r) f_r in SciPy's RMS norm, the step factor safety err^(-1/3) in
+    [0.2, 10]. A step within the tolerance ends with one evaluation at its end (the next
+    step's first stage); a failed Newton iteration or a non-finite end rejects the step
+    (factor 0.2). An output time inside a
+    step takes the cubic Hermite interpolant of the step's ends and their derivatives (third
+    order) and one evaluation there."""
+    n = y.size
+    P = chain[6]
+    m = P.shape[0]
+    ex = n - m  # the explicit states: q, v, a
+    failure = chain[7][3]
+    evaluations = 0
+    if h_abs == 0.0:
+        derivative(breaks[0], y, segs[0], chain, f, lengths, force)
+        evaluations += 1
+        if failure[0] >= 0:
+            return PATH_FAILED, k0, j, h_abs, evaluations
+        if j < out_t.size and out_t[j] == breaks[0]:
+            Y[j], L[j], F[j] = y, lengths, force
+            j += 1
+        span = breaks[breaks.size - 1] - breaks[0]
+        h_abs = initial_step(breaks[0], y, f, span, rtol, atol, segs[0], chain, lengths, force)
+        evaluations += 1
+        if failure[0] >= 0:
+            return PATH_FAILED, k0, j, h_abs, evaluations
+    K = np.empty((4, n))
+    ys, y_new, f_new = np.empty(n), np.empty(n), np.empty(n)
+    base, tol = np.empty(m), np.empty(m)
+    scale, err = np.empty(n), np.empty(n)
+    y_out, f_out = np.empty(n), np.empty(n)
+    none = np.empty(0)
+    for k in range(k0, k1):
+        t, t_end, seg = breaks[k], breaks[k + 1], segs[k]
+        while t < t_end:
+            min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+            rejected = False
+            while True:
+                if not h_abs >= min_step:
+                    return STEP_TOO_SMALL, k, j, h_abs, evaluations
+                clipped = t + h_abs >= t_end
+                t_new = t_end if clipped else t + h_abs
+                h = t_new - t
+                K[0] = f
+                for i in range(m):
+                    tol[i] = NEWTON_FRACTION * (atol[ex + i] + rtol * abs(y[ex + i]))
+                ys[ex:] = y[ex:]  # (the Newton iterations start from the last stage's Z)
+                solved = True
+                for s in range(1, 4):
+                    for i in range(n):
+                        acc = 0.0
+                        for r in range(s):
+                            acc += (_AE[s, r] if i < ex else _AI[s, r]) * K[r, i]
+                        if i < ex:
+                            ys[i] = y[i] + h * acc
+                        else:
+                            base[i - ex] = y[i] + h * acc
+                    ok = _stage(
+                        t + _CI[s] * h, ys, base, h * _GAMMA, tol, seg, chain, K[s], lengths,
+                        force,
+                    )  # fmt: skip
+                    evaluations += 1
+                    if failure[0] >= 0:
+                        return PATH_FAILED, k, j, h_abs, evaluations
+                    if not ok:
+                        solved = False
+                        break
+                norm = np.inf
+                if solved:
+                    for i in range(n):
+                        acc = e = 0.0
+                        for r in range(4):
+                            acc += _BI[r] * K[r, i]
+                            e += (_BI[r] - _BH[r]) * K[r, i]
+                        y_new[i] = y[i] + h * acc if i < ex else ys[i]
+                        err[i] = h * e
+                        scale[i] = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
+                    norm = _rms(err, scale)
+                if norm < 1.0:  # the derivative at the end, also the next step's first stage
+                    ok = _stage(t_new, y_new, none, 0.0, none, seg, chain, f_new, lengths, force)
+                    evaluations += 1
+                    if failure[0] >= 0:
+                        return PATH_FAILED, k, j, h_abs, evaluations
+                    if not ok:
+                        norm = np.inf
+                if norm < 1.0:
+                    factor = MAX_FACTOR if norm == 0 else min(MAX_FACTOR, SAFETY * norm ** (-1 / 3))
+                    if rejected:
+                        factor = min(1.0, factor)
+                    h_abs = max(h * factor, h_abs) if clipped and not rejected else h * factor
+                    break
+                factor = SAFETY * norm ** (-1 / 3) if math.isfinite(norm) else MIN_FACTOR
+                h_abs = h * max(MIN_FACTOR, factor)
+                rejected = True
+            while j < out_t.size and out_t[j] <= t_new:
+                if out_t[j] == t_new:
+                    Y[j], L[j], F[j] = y_new, lengths, force
+                else:
+                    x = (out_t[j] - t) / h
+                    h00, h01 = (1.0 + 2.0 * x) * (1.0 - x) ** 2, x * x * (3.0 - 2.0 * x)
+                    h10, h11 = x * (1.0 - x) ** 2, x * x * (x - 1.0)
+                    for i in range(n):
+                        y_out[i] = h00 * y[i] + h01 * y_new[i] + h * (h10 * f[i] + h11 * f_new[i])
+                    derivative(out_t[j], y_out, seg, chain, f_out, L[j], F[j])
+                    evaluations += 1
+                    if failure[0] >= 0:
+                        return PATH_FAILED, k, j, h_abs, evaluations
+                    Y[j] = y_out
+                j += 1
+            t = t_new
+            y[:] = y_new
+            f[:] = f_new
+    return OK, k1, j, h_abs, evaluations
+
+
 def why_not(model: Model) -> str | None:
     """None when the compiled chain applies to ``model`` (Thelen 2003 muscles, a linear
     coupling or none, no moving path points and no conditional points on coupled
@@ -477,12 +720,17 @@ def run(
     rtol: float,
     atol: NDArray[np.float64],
     progress: Callable[[float], object] | None,
+    imex: bool = False,
 ) -> tuple[int, float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], int]:
-    """Integrate from ct[0] to t1 with output at ``out_t`` (in [ct[0], t1]): (status, the time
-    reached, Y (k, y), path lengths (k, m), tendon forces (k, m), evaluations). A path wrap
-    that cannot be computed raises its error (as the path evaluation does)."""
+    """Integrate from ct[0] to t1 with output at ``out_t`` (in [ct[0], t1]) by
+    :func:`integrate` (Dormand-Prince 5(4)) or, with ``imex``, :func:`integrate_imex`:
+    (status, the time reached, Y (k, y), path lengths (k, m), tendon forces (k, m),
+    evaluations). A path wrap that cannot be computed raises its error (as the path evaluation
+    does)."""
     from biomech.muscles.path import _failed
 
+    # (contiguous arrays: numba compiles, and caches, one specialisation per array layout)
+    ct, U, out_t = (np.ascontiguousarray(x, dtype=float) for x in (ct, U, out_t))
     args = chain_arrays(model, muscles, ct, U, torque_samples, tidx)
     failure, failure_ends = args[-1][3], args[-1][4]
     m = len(muscles)
@@ -496,8 +744,9 @@ def run(
     status, k, j, evaluations, h = OK, 0, 0, 0, 0.0
     while k < breaks.size - 1:
         k1 = min(k + CHUNK, breaks.size - 1)
-        with compiling("the forward simulation kernels", integrate):
-            status, k, j, h, e = integrate(
+        kernel = integrate_imex if imex else integrate
+        with compiling("the forward simulation kernels", kernel):
+            status, k, j, h, e = kernel(
                 breaks, segs, out_t, k, k1, j, y, f, h, rtol, atol, args, Y, L, F, lengths, force
             )
         evaluations += e

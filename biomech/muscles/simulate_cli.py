@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biomech.errors import InvalidInputError
+from biomech.muscles.forward import METHODS
 
 if TYPE_CHECKING:
     from biomech.coupling import CoupledModel
@@ -70,11 +71,20 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--initial", default=None, help="a states .sto whose first row is the initial state"
     )
     p.add_argument(
+        "--method",
+        choices=METHODS,
+        default=None,
+        help="integrator: 'compiled' (Dormand-Prince 5(4), the default where it applies: "
+        "Thelen2003 muscles, no moving path points), 'imex' (compiled, implicit in the fibre "
+        "lengths: fewer steps on stiff tendons, about 3e-5 rad on the Arm26 replay), or "
+        "SciPy's (LSODA, the default elsewhere)",
+    )
+    p.add_argument(
         "--rtol",
         type=float,
         default=None,
-        help="relative tolerance of the integrator (default 1e-8 for the compiled integrator, "
-        "1e-7 for SciPy's LSODA where it does not apply)",
+        help="relative tolerance of the integrator (default 1e-8 for 'compiled', 1e-5 for "
+        "'imex', 1e-7 for SciPy's)",
     )
     p.set_defaults(func=run)
 
@@ -236,7 +246,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         sim = simulate(
             model, controls.time, exc, t_end=t1, torques=torques or None, times=times,
-            rtol=args.rtol, progress=progress,
+            method=args.method, rtol=args.rtol, progress=progress,
             q0=initial.get("q0"), v0=initial.get("v0"), a0=initial.get("a0"),
             fiber_lengths=initial.get("fiber_lengths"),
         )  # fmt: skip
