@@ -8,13 +8,16 @@ WrapEllipsoids, both run the model without those PathWraps (its cylinders stay).
 PrescribedController of piecewise-linear functions and CoordinateActuators (optimal force 1 N m)
 for the reserves, Manager (Runge-Kutta-Merson) at each accuracy. biomech:
 ``biomech.muscles.forward.simulate`` with each integrator and relative tolerance; the compiled
-integrator ("compiled") is compiled (or loaded from numba's cache) by a warm-up run first,
+integrators ("compiled": Dormand-Prince 5(4); "imex": the additive Runge-Kutta scheme implicit
+in the fibre lengths) are compiled (or loaded from numba's cache) by a warm-up run first,
 timed and printed apart.
 
 Accuracy: the largest difference of the coordinates (rad, at 0.01 s output steps) from each
 tool's own reference run (OpenSim at accuracy 1e-10, biomech LSODA at rtol 1e-9); the two
-references are compared too. Time: process CPU time of the integration (s); the
-real-time factor is simulated seconds per CPU second.
+references are compared too. Time: process CPU time of the integration (s), the least of
+``REPEATS`` runs for OpenSim and the compiled integrators; the real-time factor is simulated
+seconds per CPU second. The ratio at matched accuracy sets each biomech run against the
+cheapest OpenSim run that is at least as accurate.
 
     python -m bench.bench_forward        (from the checkout root; OpenSim's log goes to a
                                           temporary folder; --cylinders: Arm26 without its
@@ -35,8 +38,13 @@ import numpy as np
 
 DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "opensim"
 #: OpenSim's Manager accuracies and biomech's (method, rtol) settings timed
-OPENSIM_ACCURACIES = (1e-4, 1e-5, 1e-6, 1e-7)
+OPENSIM_ACCURACIES = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7)
 BIOMECH_SETTINGS = (
+    ("imex", 1e-3),
+    ("imex", 1e-4),
+    ("imex", 1e-5),
+    ("imex", 1e-6),
+    ("imex", 1e-7),
     ("compiled", 1e-5),
     ("compiled", 1e-6),
     ("compiled", 1e-7),
@@ -49,6 +57,9 @@ BIOMECH_SETTINGS = (
     ("Radau", 1e-5),
     ("RK45", 1e-6),
 )
+#: OpenSim's runs and the compiled integrators' are timed this many times, the least CPU time
+#: kept (the machine's noise is +-30 % on OpenSim's runs); SciPy's once
+REPEATS = 3
 REFERENCE_ACCURACY = 1e-10
 #: biomech's own reference run (each tool's error is measured against its own reference)
 REFERENCE_METHOD, REFERENCE_RTOL = "LSODA", 1e-9
@@ -123,21 +134,25 @@ def main() -> None:
     )
     print(f"OpenSim's reference: accuracy {REFERENCE_ACCURACY:g}, {ref.seconds:.2f} s CPU")
 
-    def run(method: str, rtol: float) -> tuple[float, np.ndarray, int]:
-        start = time.process_time()
-        sim = simulate(
-            model, controls.time, exc, q0=q0, v0=v0, a0=a0, fiber_lengths=l0, torques=torques,
-            times=times, method=method, rtol=rtol,
-        )  # fmt: skip
-        return time.process_time() - start, sim.q, sim.evaluations
+    def run(method: str, rtol: float, repeats: int = 1) -> tuple[float, np.ndarray, int]:
+        best = np.inf
+        for _ in range(repeats):
+            start = time.process_time()
+            sim = simulate(
+                model, controls.time, exc, q0=q0, v0=v0, a0=a0, fiber_lengths=l0,
+                torques=torques, times=times, method=method, rtol=rtol,
+            )  # fmt: skip
+            best = min(best, time.process_time() - start)
+        return best, sim.q, sim.evaluations
 
     start = time.perf_counter()
-    simulate(
-        model, controls.time, exc, q0=q0, v0=v0, a0=a0, fiber_lengths=l0, torques=torques,
-        times=times[:3], t_end=times[2], method="compiled",
-    )  # fmt: skip
+    for method in ("compiled", "imex"):
+        simulate(
+            model, controls.time, exc, q0=q0, v0=v0, a0=a0, fiber_lengths=l0, torques=torques,
+            times=times[:3], t_end=times[2], method=method,
+        )  # fmt: skip
     print(
-        f"warm-up of the compiled integrator (numba compiles or loads its cache): "
+        f"warm-up of the compiled integrators (numba compiles or loads its cache): "
         f"{time.perf_counter() - start:.2f} s wall"
     )
     seconds, own, evaluations = run(REFERENCE_METHOD, REFERENCE_RTOL)
@@ -162,10 +177,15 @@ def main() -> None:
         return float(np.max(d[early])), float(np.max(d))
 
     for acc in OPENSIM_ACCURACIES:
-        r = manager_run(path, controls.time, exc, times, coords, q0, v0, a0, l0, torques, acc)
-        rows.append(("OpenSim", f"accuracy {acc:g}", r.seconds, *errors(r.q, ref.q)))
+        runs = [
+            manager_run(path, controls.time, exc, times, coords, q0, v0, a0, l0, torques, acc)
+            for _ in range(REPEATS)
+        ]
+        seconds = min(r.seconds for r in runs)
+        rows.append(("OpenSim", f"accuracy {acc:g}", seconds, *errors(runs[0].q, ref.q)))
     for method, rtol in BIOMECH_SETTINGS:
-        seconds, q, evaluations = run(method, rtol)
+        repeats = REPEATS if method in ("compiled", "imex") else 1
+        seconds, q, evaluations = run(method, rtol, repeats)
         rows.append(("biomech", f"{method} {rtol:g}", seconds, *errors(q, own)))
         print(f"  ({method} {rtol:g}: {evaluations} evaluations of the derivative)")
     for tool, setting, seconds, e1, e2 in rows:
