@@ -72,6 +72,31 @@ def test_outputs_are_the_simulation(tmp_path, capsys):
         assert np.all(d <= 0.004 + FLOAT32_M)  # both ends inside the tube
 
 
+def test_method_chooses_the_integrator(tmp_path, capsys):
+    """--method imex writes what simulate(method="imex") computes (fewer evaluations than the
+    default's, the same motion within their tolerances); an unknown method is refused with the
+    valid ones."""
+    model_path = isometric_file("thelen2003", tmp_path, INSERTION)
+    t, u = step_excitation()
+    controls = controls_file(tmp_path, t, {"unit": u})
+    out = tmp_path / "imex"
+    args = ["simulate-muscles", model_path, "--controls", controls, "--out", str(out)]
+    assert main([*args, "--method", "imex"]) == 0
+    model = read(model_path)
+    states = read_storage(out / "states.sto")
+    sim = simulate(model, t, {"unit": u}, times=states.time, method="imex")
+    np.testing.assert_array_equal(states.column("pin_coord_0"), sim.q[:, 0])
+    default = simulate(model, t, {"unit": u}, times=states.time)
+    assert sim.evaluations < default.evaluations
+    assert np.max(np.abs(sim.q - default.q)) < 1e-3 * np.ptp(default.q)
+    assert f"({sim.evaluations} evaluations" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exit_:
+        main([*args[:-1], str(tmp_path / "x"), "--method", "euler"])
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and "invalid choice: 'euler'" in err and "'imex'" in err
+    assert not (tmp_path / "x").exists()
+
+
 def read_storage_csv(path):
     import csv
 
