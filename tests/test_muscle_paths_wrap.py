@@ -9,7 +9,7 @@ from numba import njit
 from biomech.muscles import path_ellipsoid
 from biomech.muscles import path_wrap as pw
 from tests.osim_muscle import osim_cwd  # noqa: F401  (fixture)
-from tests.tolerances import PATH_LENGTH_M, WRAP_ELLIPSOID_SAMPLED_M, WRAP_GEODESIC_M
+from tests.tolerances import FEW_ULPS, PATH_LENGTH_M, WRAP_ELLIPSOID_SAMPLED_M, WRAP_GEODESIC_M
 
 pytestmark = pytest.mark.usefixtures("osim_cwd")
 
@@ -329,3 +329,57 @@ def test_a_segment_of_no_length_does_not_wrap():
     inside = np.array([0.01, 0.0, 0.0])
     assert pw.cylinder(inside, inside, 0.02, 0.1, 0, 0, True)[0] == pw.INSIDE_RADIUS
     assert pw.sphere(inside, inside, 0.02, 0, 0)[0] == pw.INSIDE_RADIUS
+
+
+def test_the_tangent_point_solve_is_numpys_solve():
+    """The tangent-point iteration's in-place 4 x 4 solve against numpy.linalg.solve (LAPACK):
+    random, ill-conditioned (cond up to 1e12: two backward-stable solvers agree to cond x
+    a few ulps) and zero-diagonal matrices (row exchanges); a diagonal that the damping made
+    infinite gives numpy's zero step; a singular matrix numpy's error."""
+    rng = np.random.default_rng(11)
+    cases = []
+    for log_cond in (0, 4, 8, 12):
+        for _ in range(25):
+            u, _r = np.linalg.qr(rng.normal(size=(4, 4)))
+            v, _r = np.linalg.qr(rng.normal(size=(4, 4)))
+            cases.append(u @ np.diag(np.logspace(0, -log_cond, 4)) @ v.T)
+    for _ in range(25):
+        m = rng.normal(size=(4, 4))
+        m[np.diag_indices(4)] = 0.0
+        cases.append(m)
+    for m in cases:
+        b = rng.normal(size=4)
+        x = b.copy()
+        path_ellipsoid._solve(m.copy(), x)
+        expected = np.linalg.solve(m, b)
+        bound = np.linalg.cond(m) * FEW_ULPS * np.linalg.norm(expected)
+        assert np.linalg.norm(x - expected) <= bound
+    j = rng.normal(size=(4, 4))
+    m = j @ j.T
+    m[np.diag_indices(4)] = np.inf
+    b = rng.normal(size=4)
+    x = b.copy()
+    path_ellipsoid._solve(m.copy(), x)
+    assert (x == np.linalg.solve(m, b)).all() and not x.any()
+    singular = np.ones((4, 4))
+    with pytest.raises(np.linalg.LinAlgError, match="Singular matrix"):
+        np.linalg.solve(singular, b)
+    with pytest.raises(np.linalg.LinAlgError, match="Singular matrix"):
+        path_ellipsoid._solve(singular, b.copy())
+
+
+def test_a_tangent_point_iteration_whose_damping_overflows_goes_on():
+    """In a plane that misses the surface there is no tangent point: OpenSim's damping grows
+    by 4 per rejected step until it is infinite, the steps are then zero, and the iteration
+    runs out its steps and returns the best point it reached (finite, its residuals no larger
+    than at the start), as with OpenSim's inverse."""
+    a, vs = (1.0, 1.0, 1.0), (0.0, 0.0, 1.0)
+    for height in (2.0, 1.2):
+        p, start = (3.0, 0.1, height), (0.5, 0.1, height)
+        pe = sum(x * x for x in p) - 1.0
+        x = path_ellipsoid._tangent_point(pe, start, p, a, vs, -height)
+        assert np.isfinite(x).all()
+        d1 = -2.0 * sum(r * r for r in start)
+        before = path_ellipsoid._residuals(*start, d1, a, p, vs, -height)[4]
+        d1 = -2.0 * sum(r * r for r in x)
+        assert path_ellipsoid._residuals(*x, d1, a, p, vs, -height)[4] <= before

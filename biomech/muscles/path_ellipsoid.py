@@ -42,8 +42,9 @@ so that a compiled caller can run it, and returns the codes ``NOT_CONVERGED`` an
 ``LEAVES_SURFACE`` where :func:`ellipsoid`, its wrapper, raises the error
 (:func:`ellipsoid_error`). The fan's chord points take their Newton steps side by side, in
 loops the compiler vectorises, each point its own steps (to the last bit one nearest-point
-solve at a time); the 4 x 4 inverses of the tangent-point iteration are LAPACK's ``gesv`` on
-the identity, as ``numpy.linalg.inv``'s.
+solve at a time); the tangent-point iteration's 4 x 4 systems are solved in place by Gaussian
+elimination with partial pivoting (:func:`_solve`, no allocation; OpenSim multiplies by the
+inverse, the same step to rounding).
 """
 
 from __future__ import annotations
@@ -51,8 +52,7 @@ from __future__ import annotations
 from math import acos, cos, inf, pi, sin, sqrt
 
 import numpy as np
-from numba import njit, types
-from numba.np.linalg import _LAPACK, F_INT_nptype
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from biomech.errors import BiomechError
@@ -105,7 +105,6 @@ CLOSEST_ITERATIONS, CLOSEST_TOLERANCE = 64, 1e-9
 EPS = float(np.finfo(float).eps)
 
 _T3 = tuple[float, float, float]  # a 3-vector inside the kernels
-_GESV = _LAPACK().numba_xgesv(types.float64)  # LAPACK's dgesv, as numba's np.linalg calls it
 
 
 class EllipsoidError(BiomechError):
@@ -291,21 +290,35 @@ def _fan_sum(r1: _T3, r1r2: _T3, a: _T3, dims: _T3) -> tuple[bool, _T3]:
 
 
 @njit(cache=True)
-def _inverse(m: NDArray[np.float64]) -> NDArray[np.float64]:
-    """m^-1 as ``np.linalg.inv`` computes it (LAPACK's gesv on the identity; numpy's and
-    numba's use the same OpenBLAS routine and agree to the bit), without numba's test that m
-    is finite: where the damping of the tangent-point iteration overflows, m is infinite and
-    the iteration goes on with LAPACK's answer, as numpy's and OpenSim's."""
+def _solve(m: NDArray[np.float64], b: NDArray[np.float64]) -> None:
+    """b = m^-1 b in place, m (n x n) destroyed: Gaussian elimination with partial pivoting
+    (LAPACK's ``gesv``: the first row of the largest |entry| in the column is the pivot; an
+    exactly zero pivot is a singular matrix, numpy's ``LinAlgError``). No test that m is
+    finite: where the damping of the tangent-point iteration overflows, m's diagonal is
+    infinite, the step comes out zero and the iteration goes on, as with numpy's and
+    OpenSim's solvers."""
     n = m.shape[0]
-    lu, x = np.empty((n, n)), np.zeros((n, n))  # (LAPACK's column-major m, the identity)
-    for i in range(n):
-        x[i, i] = 1.0
-        for j in range(n):
-            lu[j, i] = m[i, j]
-    pivots = np.empty(n, dtype=F_INT_nptype)
-    if _GESV(ord("d"), n, n, lu.ctypes, n, pivots.ctypes, x.ctypes, n) != 0:
-        raise np.linalg.LinAlgError("Singular matrix")
-    return x.T  # (column-major)
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(m[i, k]) > abs(m[p, k]):
+                p = i
+        if m[p, k] == 0.0:
+            raise np.linalg.LinAlgError("Singular matrix")
+        if p != k:
+            for j in range(k, n):
+                m[k, j], m[p, j] = m[p, j], m[k, j]
+            b[k], b[p] = b[p], b[k]
+        for i in range(k + 1, n):
+            f = m[i, k] / m[k, k]
+            for j in range(k + 1, n):
+                m[i, j] -= f * m[k, j]
+            b[i] -= f * b[k]
+    for k in range(n - 1, -1, -1):
+        x = b[k]
+        for j in range(k + 1, n):
+            x -= m[k, j] * b[j]
+        b[k] = x / m[k, k]
 
 
 @njit(cache=True)
@@ -345,7 +358,7 @@ def _tangent_point(pe: float, r0: _T3, p: _T3, a: _T3, vs: _T3, vs4: float) -> _
     for i in range(3):
         J[i, 0] = vs[i]
         J[i, 3] = 2.0 * p[i] / aa[i]
-    JJ = np.empty((4, 4))
+    JJ, lu = np.empty((4, 4)), np.empty((4, 4))
     v = np.empty(4)
     diag = np.empty(4)
     vt = np.empty(4)
@@ -367,17 +380,14 @@ def _tangent_point(pe: float, r0: _T3, p: _T3, a: _T3, vs: _T3, vs4: float) -> _
         vt[:] = 0.0
         steps = 0
         while ssq >= ssqo and steps < TANGENT_STEPS:
+            for i in range(4):  # vt = dd (JJ + alpha diag JJ)^-1 v / 16
+                for j in range(4):
+                    lu[i, j] = JJ[i, j]
+                lu[i, i] = diag[i] * (1.0 + alpha)
+                vt[i] = v[i]
+            _solve(lu, vt)
             for i in range(4):
-                JJ[i, i] = diag[i] * (1.0 + alpha)
-            inv = _inverse(JJ)
-            for i in range(4):
-                vt[i] = (
-                    0.0
-                    + dd * inv[i, 0] * v[0] / 16.0
-                    + dd * inv[i, 1] * v[1] / 16.0
-                    + dd * inv[i, 2] * v[2] / 16.0
-                    + dd * inv[i, 3] * v[3] / 16.0
-                )
+                vt[i] = dd * vt[i] / 16.0
             x, y, z, d1 = x + vt[0], y + vt[1], z + vt[2], d1 + vt[3]
             ssqo = ssq
             e0, e1, e2, e3, ssq = _residuals(x, y, z, d1, a, p, vs, vs4)
