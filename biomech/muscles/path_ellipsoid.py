@@ -64,6 +64,7 @@ from biomech.muscles.path_wrap import (
     Wrap,
     _add,
     _cross,
+    _div,
     _dot,
     _sub,
 )
@@ -523,11 +524,78 @@ def _wrapping_plane_point(
 
 
 @njit(cache=True)
-def _array(v: _T3, k: float) -> NDArray[np.float64]:
-    """v / k as a numpy array."""
-    out = np.empty(3)
+def _ellipsoid(
+    p1: _T3, p2: _T3, d: _T3, axis: int, sign: int, method: int
+) -> tuple[int, _T3, _T3, float]:
+    """:func:`ellipsoid_kernel` on tuples (numba counts the references to array arguments at
+    every call: a compiled caller in a loop passes tuples)."""
+    zeros = (0.0, 0.0, 0.0)
+    factor = 3.0 / (d[0] + d[1] + d[2])
+    q1 = (p1[0] * factor, p1[1] * factor, p1[2] * factor)  # p1, p2 scaled
+    q2 = (p2[0] * factor, p2[1] * factor, p2[2] * factor)
+    a = (d[0] * factor, d[1] * factor, d[2] * factor)
+    q1e = q2e = -1.0
     for i in range(3):
-        out[i] = v[i] / k
+        q1e += (q1[i] / a[i]) * (q1[i] / a[i])
+        q2e += (q2[i] / a[i]) * (q2[i] / a[i])
+    if q1e < -INSIDE or q2e < -INSIDE:
+        return INSIDE_RADIUS, zeros, zeros, 0.0
+    q1q2 = _sub(q1, q2)
+    if abs(_dot(_normalize(q1), _normalize(q2)) - 1.0) < COLLINEAR:
+        return NO_WRAP, zeros, zeros, 0.0
+    f1 = (q1q2[0] / a[0], q1q2[1] / a[1], q1q2[2] / a[2])
+    f2 = (q2[0] / a[0], q2[1] / a[1], q2[2] / a[2])
+    aa, bb, cc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
+    disc = bb * bb - 4.0 * aa * cc
+    if disc <= 0.0:  # (OpenSim goes on at 0, a line touching the surface, into 0 / 0)
+        return NO_WRAP, zeros, zeros, 0.0
+    l1, l2 = (-bb + sqrt(disc)) / (2.0 * aa), (-bb - sqrt(disc)) / (2.0 * aa)
+    if not (0.0 < l1 < 1.0) or not (0.0 < l2 < 1.0):
+        return NO_WRAP, zeros, zeros, 0.0
+    # the chord's ends on the surface
+    r1 = (q2[0] + l1 * q1q2[0], q2[1] + l1 * q1q2[1], q2[2] + l1 * q1q2[2])
+    r2 = (q2[0] + l2 * q1q2[0], q2[1] + l2 * q1q2[1], q2[2] + l2 * q1q2[2])
+    ok, c1, t, fan_weight = _wrapping_plane_point(r1, r2, q1q2, a, d, method)
+    if not ok:
+        return NOT_CONVERGED, c1, zeros, 0.0
+    if method != AXIAL or 0.0 < t < 1.0:
+        r1 = r2 = c1  # the tangent points start from c1 (else from the chord's ends)
+    if sign != 0 and (1 if c1[axis] >= 0.0 else -1) != sign:
+        # mirror c1 to the active side, pulled back to the plane by the fan's weight
+        c1 = _with(c1, axis, -c1[axis])
+        r1 = r2 = c1
+        # (OpenSim's test for an unset fan weight, -inf == -inf within 2e-13, is never true)
+        if fan_weight > 0.0:
+            moved = c1[axis] + min(fan_weight, 1.0) * (0.0 - c1[axis])
+            ok, c1 = _nearest(a, d, _with(c1, axis, moved), -1)
+            if not ok:
+                return NOT_CONVERGED, c1, zeros, 0.0
+    vs = _normalize(_cross(q1q2, _sub(q1, c1)))
+    vs4 = -_dot(vs, c1)
+    r1 = _tangent_point(q1e, r1, q1, a, vs, vs4)
+    r2 = _tangent_point(q2e, r2, q2, a, vs, vs4)
+    far_side = False
+    while True:
+        ok, n, second, last, length = _surface_path(r1, r2, a, vs, vs4, far_side, factor)
+        if not ok:
+            return LEAVES_SURFACE, _div(r1, factor), _div(r2, factor), 0.0
+        if sign == 0 or n <= 2 or far_side:
+            break
+        # a path that leaves a tangent point backwards goes round the far side
+        if _dot(_normalize(_sub(q1, r1)), _normalize(_sub(second, r1))) > 0.0 or (
+            _dot(_normalize(_sub(q2, r2)), _normalize(_sub(last, r2))) > 0.0
+        ):
+            far_side = True
+            continue
+        break
+    return MANDATORY_WRAP, _div(r1, factor), _div(r2, factor), length / factor
+
+
+@njit(cache=True)
+def _array(v: _T3) -> NDArray[np.float64]:
+    """v as a numpy array."""
+    out = np.empty(3)
+    out[0], out[1], out[2] = v
     return out
 
 
@@ -546,67 +614,15 @@ def ellipsoid_kernel(
     r1, r2, length): r1, r2 zeros and length 0 when the code is not ``MANDATORY_WRAP``;
     ``NOT_CONVERGED``: r1 the point whose nearest point did not converge (scaled units);
     ``LEAVES_SURFACE``: r1, r2 the tangent points (m) (:func:`ellipsoid_error` words them)."""
-    zeros = np.zeros(3)
-    d = (dims[0], dims[1], dims[2])
-    factor = 3.0 / (d[0] + d[1] + d[2])
-    q1 = (p1[0] * factor, p1[1] * factor, p1[2] * factor)  # p1, p2 scaled
-    q2 = (p2[0] * factor, p2[1] * factor, p2[2] * factor)
-    a = (d[0] * factor, d[1] * factor, d[2] * factor)
-    q1e = q2e = -1.0
-    for i in range(3):
-        q1e += (q1[i] / a[i]) * (q1[i] / a[i])
-        q2e += (q2[i] / a[i]) * (q2[i] / a[i])
-    if q1e < -INSIDE or q2e < -INSIDE:
-        return INSIDE_RADIUS, zeros, zeros.copy(), 0.0
-    q1q2 = _sub(q1, q2)
-    if abs(_dot(_normalize(q1), _normalize(q2)) - 1.0) < COLLINEAR:
-        return NO_WRAP, zeros, zeros.copy(), 0.0
-    f1 = (q1q2[0] / a[0], q1q2[1] / a[1], q1q2[2] / a[2])
-    f2 = (q2[0] / a[0], q2[1] / a[1], q2[2] / a[2])
-    aa, bb, cc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
-    disc = bb * bb - 4.0 * aa * cc
-    if disc <= 0.0:  # (OpenSim goes on at 0, a line touching the surface, into 0 / 0)
-        return NO_WRAP, zeros, zeros.copy(), 0.0
-    l1, l2 = (-bb + sqrt(disc)) / (2.0 * aa), (-bb - sqrt(disc)) / (2.0 * aa)
-    if not (0.0 < l1 < 1.0) or not (0.0 < l2 < 1.0):
-        return NO_WRAP, zeros, zeros.copy(), 0.0
-    # the chord's ends on the surface
-    r1 = (q2[0] + l1 * q1q2[0], q2[1] + l1 * q1q2[1], q2[2] + l1 * q1q2[2])
-    r2 = (q2[0] + l2 * q1q2[0], q2[1] + l2 * q1q2[1], q2[2] + l2 * q1q2[2])
-    ok, c1, t, fan_weight = _wrapping_plane_point(r1, r2, q1q2, a, d, method)
-    if not ok:
-        return NOT_CONVERGED, _array(c1, 1.0), zeros, 0.0
-    if method != AXIAL or 0.0 < t < 1.0:
-        r1 = r2 = c1  # the tangent points start from c1 (else from the chord's ends)
-    if sign != 0 and (1 if c1[axis] >= 0.0 else -1) != sign:
-        # mirror c1 to the active side, pulled back to the plane by the fan's weight
-        c1 = _with(c1, axis, -c1[axis])
-        r1 = r2 = c1
-        # (OpenSim's test for an unset fan weight, -inf == -inf within 2e-13, is never true)
-        if fan_weight > 0.0:
-            moved = c1[axis] + min(fan_weight, 1.0) * (0.0 - c1[axis])
-            ok, c1 = _nearest(a, d, _with(c1, axis, moved), -1)
-            if not ok:
-                return NOT_CONVERGED, _array(c1, 1.0), zeros, 0.0
-    vs = _normalize(_cross(q1q2, _sub(q1, c1)))
-    vs4 = -_dot(vs, c1)
-    r1 = _tangent_point(q1e, r1, q1, a, vs, vs4)
-    r2 = _tangent_point(q2e, r2, q2, a, vs, vs4)
-    far_side = False
-    while True:
-        ok, n, second, last, length = _surface_path(r1, r2, a, vs, vs4, far_side, factor)
-        if not ok:
-            return LEAVES_SURFACE, _array(r1, factor), _array(r2, factor), 0.0
-        if sign == 0 or n <= 2 or far_side:
-            break
-        # a path that leaves a tangent point backwards goes round the far side
-        if _dot(_normalize(_sub(q1, r1)), _normalize(_sub(second, r1))) > 0.0 or (
-            _dot(_normalize(_sub(q2, r2)), _normalize(_sub(last, r2))) > 0.0
-        ):
-            far_side = True
-            continue
-        break
-    return MANDATORY_WRAP, _array(r1, factor), _array(r2, factor), length / factor
+    code, r1, r2, length = _ellipsoid(
+        (p1[0], p1[1], p1[2]),
+        (p2[0], p2[1], p2[2]),
+        (dims[0], dims[1], dims[2]),
+        axis,
+        sign,
+        method,
+    )
+    return code, _array(r1), _array(r2), length
 
 
 def _floats(v: ArrayLike) -> _T3:

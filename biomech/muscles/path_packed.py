@@ -34,6 +34,9 @@ from numpy.typing import NDArray
 from biomech.muscles import path_ellipsoid, path_wrap
 from biomech.muscles.path_wrap import INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, WRAPPED
 
+_T3 = tuple[float, float, float]  # a 3-vector inside the kernels
+_T33 = tuple[_T3, _T3, _T3]  # a 3 x 3 matrix, row by row
+
 #: OpenSim's GeometryPath: wrapping stops when the path length changes by less than this (m)
 WRAP_CONVERGENCE = 0.0005
 #: OpenSim's GeometryPath: the most passes over the wrap objects of a path with two or more
@@ -86,19 +89,18 @@ class Paths(NamedTuple):
 
 @njit(cache=True)
 def _surface(
-    paths: Paths, w: int, p1: NDArray[np.float64], p2: NDArray[np.float64], single: bool
-) -> tuple[int, NDArray[np.float64], NDArray[np.float64], float]:
-    """(code, r1, r2, length) of path wrap ``w`` on the segment p1-p2 (wrap frame); a
-    cylinder's tangent points slide until the helix is tangent on a path of several wraps; an
-    ellipsoid's failure is a negative code (``path_ellipsoid.NOT_CONVERGED``, ...)."""
-    kind = paths.wrap_kind[w]
-    size = paths.wrap_size[w]
-    axis, sign = paths.wrap_axis[w], paths.wrap_sign[w]
+    kind: int, size: _T3, axis: int, sign: int, method: int, p1: _T3, p2: _T3, single: bool
+) -> tuple[int, _T3, _T3, float]:
+    """(code, r1, r2, length) of a path wrap of ``kind``, ``size`` (:attr:`Paths.wrap_size`),
+    quadrant and method on the segment p1-p2 (wrap frame); a cylinder's tangent points slide
+    until the helix is tangent on a path of several wraps; an ellipsoid's failure is a
+    negative code (``path_ellipsoid.NOT_CONVERGED``, ...). (On tuples: numba counts the
+    references to array arguments at every call.)"""
     if kind == CYLINDER:
-        return path_wrap.cylinder_kernel(p1, p2, size[0], size[1], axis, sign, not single)
+        return path_wrap._cylinder(p1, p2, size[0], size[1], axis, sign, not single)
     if kind == SPHERE:
-        return path_wrap.sphere_kernel(p1, p2, size[0], axis, sign)
-    return path_ellipsoid.ellipsoid_kernel(p1, p2, size, axis, sign, paths.wrap_method[w])
+        return path_wrap._sphere(p1, p2, size[0], axis, sign)
+    return path_ellipsoid._ellipsoid(p1, p2, size, axis, sign, method)
 
 
 # The nodes of a current path, row k of two arrays (numba passes a few arrays to a function
@@ -195,39 +197,51 @@ def _distance(nf: NDArray[np.float64], i: int, j: int) -> float:
 
 
 @njit(cache=True)
-def _gap(
-    R: NDArray[np.float64],
-    o: NDArray[np.float64],
-    r: NDArray[np.float64],
-    nf: NDArray[np.float64],
-    k: int,
-) -> float:
-    """|o + R r - (node k's position read)|."""
-    x = (o[0] + (R[0, 0] * r[0] + R[0, 1] * r[1] + R[0, 2] * r[2])) - nf[k, _R]
-    y = (o[1] + (R[1, 0] * r[0] + R[1, 1] * r[1] + R[1, 2] * r[2])) - nf[k, _R + 1]
-    z = (o[2] + (R[2, 0] * r[0] + R[2, 1] * r[1] + R[2, 2] * r[2])) - nf[k, _R + 2]
+def _row(x: NDArray[np.float64], k: int, c: int) -> _T3:
+    """x[k, c:c+3]."""
+    return (x[k, c], x[k, c + 1], x[k, c + 2])
+
+
+@njit(cache=True)
+def _matrix(x: NDArray[np.float64], k: int) -> _T33:
+    """x[k] (3 x 3)."""
+    return (
+        (x[k, 0, 0], x[k, 0, 1], x[k, 0, 2]),
+        (x[k, 1, 0], x[k, 1, 1], x[k, 1, 2]),
+        (x[k, 2, 0], x[k, 2, 1], x[k, 2, 2]),
+    )
+
+
+@njit(cache=True)
+def _gap(Rw: _T33, ow: _T3, r: _T3, p: _T3) -> float:
+    """|ow + Rw r - p|."""
+    x = (ow[0] + (Rw[0][0] * r[0] + Rw[0][1] * r[1] + Rw[0][2] * r[2])) - p[0]
+    y = (ow[1] + (Rw[1][0] * r[0] + Rw[1][1] * r[1] + Rw[1][2] * r[2])) - p[1]
+    z = (ow[2] + (Rw[2][0] * r[0] + Rw[2][1] * r[1] + Rw[2][2] * r[2])) - p[2]
     return np.sqrt(x * x + y * y + z * z)
 
 
 @njit(cache=True)
 def _read(
-    nf: NDArray[np.float64], ni: NDArray[np.int64], seen: NDArray[np.float64], k: int
+    nf: NDArray[np.float64], ni: NDArray[np.int64], seen: NDArray[np.float64], k: int, end: int
 ) -> None:
-    """Node k's world position as OpenSim 4.6 reads it, into its ``_R`` columns: a tangent
-    point keeps the position it had the first time the evaluation read it (a cached
-    ``Point::getLocationInGround``, valid for the whole evaluation), while the wrapping of the
-    next segment and the point where the force acts use its latest location in its body; a
-    path point: its own."""
-    if ni[k, _KNOWN]:
-        return
-    w, s = ni[k, _WRAP], ni[k, _SECOND]
-    if seen[w, s, 3] == 0.0:
-        seen[w, s, 3] = 1.0
+    """Nodes k to end - 1's world positions as OpenSim 4.6 reads them, into their ``_R``
+    columns: a tangent point keeps the position it had the first time the evaluation read it
+    (a cached ``Point::getLocationInGround``, valid for the whole evaluation), while the
+    wrapping of the next segment and the point where the force acts use its latest location in
+    its body; a path point: its own. (One call for several nodes: numba counts the references
+    to the arrays at every call.)"""
+    for j in range(k, end):
+        if ni[j, _KNOWN]:
+            continue
+        w, s = ni[j, _WRAP], ni[j, _SECOND]
+        if seen[w, s, 3] == 0.0:
+            seen[w, s, 3] = 1.0
+            for i in range(3):
+                seen[w, s, i] = nf[j, _P + i]
         for i in range(3):
-            seen[w, s, i] = nf[k, _P + i]
-    for i in range(3):
-        nf[k, _R + i] = seen[w, s, i]
-    ni[k, _KNOWN] = 1
+            nf[j, _R + i] = seen[w, s, i]
+        ni[j, _KNOWN] = 1
 
 
 @njit(cache=True)
@@ -236,14 +250,16 @@ def _seen_length(
 ) -> float:
     """The path length as OpenSim's ``calcLengthAfterPathComputation`` reads it: the straight
     segments between the positions read and the paths on the wrap surfaces."""
+    _read(nf, ni, seen, 0, count)
     total = 0.0
     for k in range(count - 1):
-        _read(nf, ni, seen, k)
-        _read(nf, ni, seen, k + 1)
         if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
             total += nf[k + 1, _WL]
         else:
-            total += _distance(nf, k, k + 1)
+            x = nf[k + 1, _R] - nf[k, _R]
+            y = nf[k + 1, _R + 1] - nf[k, _R + 1]
+            z = nf[k + 1, _R + 2] - nf[k, _R + 2]
+            total += np.sqrt(x * x + y * y + z * z)
     return total
 
 
@@ -274,26 +290,27 @@ def _insert_tangents(
     ni: NDArray[np.int64],
     count: int,
     at: int,
-    paths: Paths,
+    b: int,
+    poses: NDArray[np.float64],
     w: int,
     wi: int,
-    r1: NDArray[np.float64],
-    r2: NDArray[np.float64],
+    r1: _T3,
+    r2: _T3,
     length: float,
     R: NDArray[np.float64],
     o: NDArray[np.float64],
 ) -> int:
-    """Insert the tangent points r1, r2 (wrap frame) of path wrap w (the muscle's wrap wi)
-    before node ``at``; the new count."""
+    """Insert the tangent points r1, r2 (wrap frame) of path wrap w (the muscle's wrap wi,
+    fixed to body b at ``poses[w]``) before node ``at``; the new count."""
     for k in range(count - 1, at - 1, -1):
         _move(nf, ni, k + 2, k)
-    b = paths.wrap_body[w]
-    pose = paths.wrap_pose[w]
     for j in range(2):
         k = at + j
         r = r1 if j == 0 else r2
         for i in range(3):
-            nf[k, _L + i] = pose[i, 0] * r[0] + pose[i, 1] * r[1] + pose[i, 2] * r[2] + pose[i, 3]
+            nf[k, _L + i] = (
+                poses[w, i, 0] * r[0] + poses[w, i, 1] * r[1] + poses[w, i, 2] * r[2]
+            ) + poses[w, i, 3]
         _place(nf, k, _P, R, o, b, nf, k, _L)
         nf[k, _WL] = 0.0 if j == 0 else length
         ni[k, _BODY], ni[k, _SOURCE], ni[k, _WRAP] = b, -1, wi
@@ -306,36 +323,34 @@ def _wrap_frame(
     frames_R: NDArray[np.float64],
     frames_o: NDArray[np.float64],
     i: int,
-    paths: Paths,
+    b: int,
+    poses: NDArray[np.float64],
     w: int,
     R: NDArray[np.float64],
     o: NDArray[np.float64],
 ) -> None:
-    """The world orientation and origin of path wrap w's surface frame into frame i."""
-    b = paths.wrap_body[w]
-    pose = paths.wrap_pose[w]
+    """The world orientation and origin of path wrap w's surface frame (fixed to body b at
+    ``poses[w]``) into frame i."""
     for r in range(3):
         for c in range(3):
-            frames_R[i, r, c] = (
-                R[b, r, 0] * pose[0, c] + R[b, r, 1] * pose[1, c] + R[b, r, 2] * pose[2, c]
-            )
+            frames_R[i, r, c] = (R[b, r, 0] * poses[w, 0, c] + R[b, r, 1] * poses[w, 1, c]) + R[
+                b, r, 2
+            ] * poses[w, 2, c]
         frames_o[i, r] = o[b, r] + (
-            R[b, r, 0] * pose[0, 3] + R[b, r, 1] * pose[1, 3] + R[b, r, 2] * pose[2, 3]
+            (R[b, r, 0] * poses[w, 0, 3] + R[b, r, 1] * poses[w, 1, 3])
+            + R[b, r, 2] * poses[w, 2, 3]
         )
 
 
 @njit(cache=True)
-def _in_frame(
-    out: NDArray[np.float64],
-    Rw: NDArray[np.float64],
-    ow: NDArray[np.float64],
-    nf: NDArray[np.float64],
-    k: int,
-) -> None:
-    """out = Rw^T (node k's latest position - ow)."""
-    d0, d1, d2 = nf[k, _P] - ow[0], nf[k, _P + 1] - ow[1], nf[k, _P + 2] - ow[2]
-    for j in range(3):
-        out[j] = Rw[0, j] * d0 + Rw[1, j] * d1 + Rw[2, j] * d2
+def _in_frame(Rw: _T33, ow: _T3, p: _T3) -> _T3:
+    """Rw^T (p - ow)."""
+    d0, d1, d2 = p[0] - ow[0], p[1] - ow[1], p[2] - ow[2]
+    return (
+        Rw[0][0] * d0 + Rw[1][0] * d1 + Rw[2][0] * d2,
+        Rw[0][1] * d0 + Rw[1][1] * d1 + Rw[2][1] * d2,
+        Rw[0][2] * d0 + Rw[1][2] * d1 + Rw[2][2] * d2,
+    )
 
 
 @njit(cache=True)
@@ -344,17 +359,17 @@ def _met(
     memo_i: NDArray[np.int64],
     memos: int,
     wi: int,
-    nf: NDArray[np.float64],
-    k: int,
+    e0: _T3,
+    e1: _T3,
 ) -> int:
-    """The row of the wraps met of the muscle's wrap wi on the segment from node k to k + 1
-    (their latest positions, exactly), or -1."""
+    """The row of the wraps met of the muscle's wrap wi on the segment from e0 to e1 (world,
+    the nodes' latest positions, exactly), or -1."""
     for h in range(memos):
         if memo_i[h, 0] != wi:
             continue
         same = True
         for i in range(3):
-            if memo_f[h, i] != nf[k, _P + i] or memo_f[h, 3 + i] != nf[k + 1, _P + i]:
+            if memo_f[h, i] != e0[i] or memo_f[h, 3 + i] != e1[i]:
                 same = False
                 break
         if same:
@@ -362,7 +377,7 @@ def _met(
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _path(
     work: _Work,
     paths: Paths,
@@ -374,7 +389,9 @@ def _path(
 ) -> tuple[int, int]:
     """The current path of muscle m into ``work`` (OpenSim's ``GeometryPath::computePath`` and
     ``applyWrapObjects``): (node count, the path wrap whose surface failed or -1; then
-    ``work.ends`` holds its segment's ends in its frame)."""
+    ``work.ends`` holds its segment's ends in its frame). Inlined into its callers, as
+    :func:`_wrap_path`: a call would count the references to every array of ``work`` and
+    ``paths``, a third of the time of a path without wraps."""
     nf, ni, active = work.nf, work.ni, work.active
     p0, npts = paths.muscle_points[m], paths.muscle_points[m + 1] - paths.muscle_points[m]
     nw = paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
@@ -408,7 +425,7 @@ def _path(
     return _wrap_path(work, paths, m, R, o, count)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wrap_path(
     work: _Work, paths: Paths, m: int, R: NDArray[np.float64], o: NDArray[np.float64], count: int
 ) -> tuple[int, int]:
@@ -416,10 +433,11 @@ def _wrap_path(
     nf, ni, seen, active = work.nf, work.ni, work.seen, work.active
     memo_f, memo_i, ends = work.memo_f, work.memo_i, work.ends
     order, result = work.order, work.result
+    frames_R, frames_o, poses = work.frames_R, work.frames_o, paths.wrap_pose
     w0, nw = paths.muscle_wraps[m], paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
     single = nw == 1
     for i in range(nw):
-        _wrap_frame(work.frames_R, work.frames_o, i, paths, w0 + i, R, o)
+        _wrap_frame(work.frames_R, work.frames_o, i, paths.wrap_body[w0 + i], poses, w0 + i, R, o)
         seen[i, 0, 3] = seen[i, 1, 3] = 0.0
         order[i] = i
         result[i] = NO_WRAP
@@ -450,27 +468,33 @@ def _wrap_path(
                 if ni[k, _SOURCE] == final:
                     end = k
                     break
-            Rw, ow = work.frames_R[wi], work.frames_o[wi]
+            Rw = _matrix(frames_R, wi)
+            ow = _row(frames_o, wi, 0)
+            kind, size = paths.wrap_kind[w], _row(paths.wrap_size, w, 0)
+            axis, sign, method = paths.wrap_axis[w], paths.wrap_sign[w], paths.wrap_method[w]
             best, least = -1, np.inf
-            best_r1, best_r2, best_len = ends[0], ends[1], 0.0
+            best_r1 = best_r2 = (0.0, 0.0, 0.0)
+            best_len = 0.0
             for k in range(start, end):
                 if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
                     continue
-                hit = _met(memo_f, memo_i, memos, wi, nf, k)
+                e0, e1 = _row(nf, k, _P), _row(nf, k + 1, _P)
+                hit = _met(memo_f, memo_i, memos, wi, e0, e1)
                 if hit >= 0:
                     code, wlen = memo_i[hit, 1], memo_f[hit, _LEN]
-                    r1, r2 = memo_f[hit, _R1 : _R1 + 3], memo_f[hit, _R2 : _R2 + 3]
+                    r1, r2 = _row(memo_f, hit, _R1), _row(memo_f, hit, _R2)
                 else:
-                    _in_frame(ends[0], Rw, ow, nf, k)
-                    _in_frame(ends[1], Rw, ow, nf, k + 1)
-                    code, r1, r2, wlen = _surface(paths, w, ends[0], ends[1], single)
+                    p1, p2 = _in_frame(Rw, ow, e0), _in_frame(Rw, ow, e1)
+                    code, r1, r2, wlen = _surface(kind, size, axis, sign, method, p1, p2, single)
                     if code < 0:
+                        for d in range(3):
+                            ends[0, d], ends[1, d] = p1[d], p2[d]
                         return count, w
                     if memos < memo_i.shape[0]:
                         memo_i[memos, 0], memo_i[memos, 1] = wi, code
                         for d in range(3):
-                            memo_f[memos, d] = nf[k, _P + d]
-                            memo_f[memos, 3 + d] = nf[k + 1, _P + d]
+                            memo_f[memos, d] = e0[d]
+                            memo_f[memos, 3 + d] = e1[d]
                             memo_f[memos, _R1 + d] = r1[d]
                             memo_f[memos, _R2 + d] = r2[d]
                         memo_f[memos, _LEN] = wlen
@@ -480,20 +504,20 @@ def _wrap_path(
                     best, best_r1, best_r2, best_len = k + 1, r1, r2, wlen
                     break
                 if code == WRAPPED:
-                    _read(nf, ni, seen, k)
-                    _read(nf, ni, seen, k + 1)
+                    _read(nf, ni, seen, k, k + 2)
                     change = (
-                        _gap(Rw, ow, r1, nf, k)
+                        _gap(Rw, ow, r1, _row(nf, k, _R))
                         + wlen
-                        + _gap(Rw, ow, r2, nf, k + 1)
+                        + _gap(Rw, ow, r2, _row(nf, k + 1, _R))
                         - _distance(nf, k, k + 1)
                     )
                     if change < least:
                         best, least = k + 1, change
                         best_r1, best_r2, best_len = r1, r2, wlen
             if best >= 0:
+                b = paths.wrap_body[w]
                 count = _insert_tangents(
-                    nf, ni, count, best, paths, w, wi, best_r1, best_r2, best_len, R, o
+                    nf, ni, count, best, b, poses, w, wi, best_r1, best_r2, best_len, R, o
                 )
         length = _seen_length(nf, ni, seen, count)
         if abs(length - last) < WRAP_CONVERGENCE:
@@ -629,8 +653,7 @@ def path_nodes(
         count, failed = _path(work, paths, k, R, o, q, local)
         if failed >= 0:
             break
-        for j in range(count):
-            _read(nf, ni, seen, j)
+        _read(nf, ni, seen, 0, count)
         nodes_f[at : at + count] = nf[:count]
         nodes_i[at : at + count] = ni[:count]
         at += count
