@@ -385,3 +385,37 @@ def test_the_path_kernel_runs_inside_numba_as_from_python(name, tmp_path):
         assert failed == -1
         np.testing.assert_array_equal(lengths, path_lengths(model, q))
         np.testing.assert_array_equal(dl, length_jacobian(model, q))
+
+
+@njit
+def evaluate_in_one_work(paths, work, poses, lengths, dls):
+    """The compiled forward simulation's way: one ``path_work`` for every evaluation, each
+    pose's (R, o, J, q, local, dlocal) in turn, its lengths and dl/dq into row i."""
+    for i in range(len(poses)):
+        R, o, J, q, local, dlocal = poses[i]
+        l, dl, failed, _ = path_packed.lengths_and_jacobians_into(
+            work, paths, R, o, J, q, local, dlocal
+        )
+        lengths[i] = l
+        dls[i] = dl
+
+
+def test_one_work_for_all_evaluations_carries_nothing_over():
+    """Arm26's paths (wraps on and off between poses) evaluated one after the other in the same
+    working arrays give, pose by pose, what path_lengths and length_jacobian give (compared
+    with OpenSim above) to the bit; working arrays made for another model are refused."""
+    model = read(DATA / "arm26.osim")
+    rng = np.random.default_rng(25)
+    qs = [model.random_q(rng) for _ in range(6)]
+    inputs = [_inputs(model, q, True) for q in qs]
+    pk, (R, o, J, x, local, dlocal) = inputs[0]
+    m, n = len(pk.paths.muscle_points) - 1, J.shape[2]
+    work = path_packed.path_work(pk.paths, R.shape[0], n)
+    lengths, dls = np.empty((len(qs), m)), np.empty((len(qs), m, n))
+    evaluate_in_one_work(pk.paths, work, tuple(args for _, args in inputs), lengths, dls)
+    for q, l, dl in zip(qs, lengths, dls, strict=True):
+        np.testing.assert_array_equal(l, path_lengths(model, q))
+        np.testing.assert_array_equal(dl, length_jacobian(model, q))
+    other = path_packed.path_work(pk.paths, R.shape[0], n + 1)
+    with pytest.raises(ValueError, match="made for other paths, bodies or coordinates"):
+        path_packed.lengths_and_jacobians_into(other, pk.paths, R, o, J, x, local, dlocal)

@@ -119,11 +119,13 @@ _BODY, _SOURCE, _WRAP, _SECOND, _KNOWN, _NI = 0, 1, 2, 3, 4, 5
 _ENDS, _R1, _R2, _LEN, _NM = 0, 6, 9, 12, 13
 
 
-class _Work(NamedTuple):
-    """The working arrays of one path evaluation, sized for the largest path of the model:
-    the nodes (float, int), ``seen``, which points are ``active``, the wrap surfaces' frames
-    (R, o), the wraps met (float, int), the wraps' ``order`` and last ``result`` codes, and
-    ``ends`` (2, 3): a segment's ends in a wrap frame."""
+class Work(NamedTuple):
+    """The working arrays of the paths' evaluation (:func:`path_work`), sized for the largest path
+    of the model: the nodes (float, int), ``seen``, which points are ``active``, the wrap
+    surfaces' frames (R, o), the wraps met (float, int), the wraps' ``order`` and last
+    ``result`` codes, ``ends`` (2, 3): a segment's ends in a wrap frame; and the results of
+    :func:`lengths_and_jacobians_into`: ``lengths`` (m,), ``dl`` (m, n) and each body's
+    ``pull`` (nb, 6) (``pulled``: whether it has one)."""
 
     nf: np.ndarray
     ni: np.ndarray
@@ -136,6 +138,10 @@ class _Work(NamedTuple):
     order: np.ndarray
     result: np.ndarray
     ends: np.ndarray
+    lengths: np.ndarray
+    dl: np.ndarray
+    pull: np.ndarray
+    pulled: np.ndarray
 
 
 @njit(cache=True)
@@ -145,8 +151,9 @@ def _passes(nw: int) -> int:
 
 
 @njit(cache=True)
-def _work(paths: Paths) -> _Work:
-    """The working arrays for the paths' largest path."""
+def path_work(paths: Paths, nb: int, n: int) -> Work:
+    """The working arrays of :func:`lengths_and_jacobians_into` for ``paths`` on nb bodies
+    with n coordinates (0: lengths only)."""
     cap = nw_max = npts_max = memo = 1
     for m in range(paths.muscle_points.shape[0] - 1):
         npts = paths.muscle_points[m + 1] - paths.muscle_points[m]
@@ -154,7 +161,8 @@ def _work(paths: Paths) -> _Work:
         cap, nw_max = max(cap, npts + 2 * nw), max(nw_max, nw)
         npts_max = max(npts_max, npts)
         memo = max(memo, _passes(nw) * nw * (npts + 2 * nw))
-    return _Work(
+    m = paths.muscle_points.shape[0] - 1
+    return Work(
         np.empty((cap, _NF)),
         np.empty((cap, _NI), np.int64),
         np.zeros((nw_max, 2, 4)),
@@ -166,25 +174,28 @@ def _work(paths: Paths) -> _Work:
         np.zeros(nw_max, np.int64),
         np.zeros(nw_max, np.int64),
         np.zeros((2, 3)),
+        np.zeros(m),
+        np.zeros((m, n)),
+        np.zeros((nb, 6)),
+        np.zeros(nb, np.bool_),
     )
 
 
 @njit(cache=True)
-def _place(
-    out: NDArray[np.float64],
-    k: int,
-    c: int,
-    R: NDArray[np.float64],
-    o: NDArray[np.float64],
-    b: int,
-    x: NDArray[np.float64],
-    j: int,
-    cx: int,
-) -> None:
-    """out[k, c:c+3] = o[b] + R[b] x[j, cx:cx+3] (R[b] 3 x 3)."""
-    x0, x1, x2 = x[j, cx], x[j, cx + 1], x[j, cx + 2]
-    for i in range(3):
-        out[k, c + i] = o[b, i] + (R[b, i, 0] * x0 + R[b, i, 1] * x1 + R[b, i, 2] * x2)
+def _place(R: NDArray[np.float64], o: NDArray[np.float64], b: int, x: _T3) -> _T3:
+    """o[b] + R[b] x (R[b] 3 x 3)."""
+    x0, x1, x2 = x
+    return (
+        o[b, 0] + (R[b, 0, 0] * x0 + R[b, 0, 1] * x1 + R[b, 0, 2] * x2),
+        o[b, 1] + (R[b, 1, 0] * x0 + R[b, 1, 1] * x1 + R[b, 1, 2] * x2),
+        o[b, 2] + (R[b, 2, 0] * x0 + R[b, 2, 1] * x1 + R[b, 2, 2] * x2),
+    )
+
+
+@njit(cache=True)
+def _put(x: NDArray[np.float64], k: int, c: int, v: _T3) -> None:
+    """x[k, c:c+3] = v."""
+    x[k, c], x[k, c + 1], x[k, c + 2] = v
 
 
 @njit(cache=True)
@@ -311,7 +322,7 @@ def _insert_tangents(
             nf[k, _L + i] = (
                 poses[w, i, 0] * r[0] + poses[w, i, 1] * r[1] + poses[w, i, 2] * r[2]
             ) + poses[w, i, 3]
-        _place(nf, k, _P, R, o, b, nf, k, _L)
+        _put(nf, k, _P, _place(R, o, b, _row(nf, k, _L)))
         nf[k, _WL] = 0.0 if j == 0 else length
         ni[k, _BODY], ni[k, _SOURCE], ni[k, _WRAP] = b, -1, wi
         ni[k, _SECOND], ni[k, _KNOWN] = j, 0
@@ -379,7 +390,7 @@ def _met(
 
 @njit(cache=True, inline="always")
 def _path(
-    work: _Work,
+    work: Work,
     paths: Paths,
     m: int,
     R: NDArray[np.float64],
@@ -412,10 +423,11 @@ def _path(
             active[i] = lo - CONDITIONAL_TOLERANCE <= x <= hi + CONDITIONAL_TOLERANCE
         if active[i]:
             b = point_body[j]
-            _place(nf, count, _P, R, o, b, local, j, 0)
-            for d in range(3):
-                nf[count, _R + d] = nf[count, _P + d]
-                nf[count, _L + d] = local[j, d]
+            at = _row(local, j, 0)
+            p = _place(R, o, b, at)
+            _put(nf, count, _P, p)
+            _put(nf, count, _R, p)
+            _put(nf, count, _L, at)
             nf[count, _WL] = 0.0
             ni[count, _BODY], ni[count, _SOURCE], ni[count, _WRAP] = b, i, -1
             ni[count, _SECOND], ni[count, _KNOWN] = 0, 1
@@ -427,7 +439,7 @@ def _path(
 
 @njit(cache=True, inline="always")
 def _wrap_path(
-    work: _Work, paths: Paths, m: int, R: NDArray[np.float64], o: NDArray[np.float64], count: int
+    work: Work, paths: Paths, m: int, R: NDArray[np.float64], o: NDArray[np.float64], count: int
 ) -> tuple[int, int]:
     """The passes over muscle m's wraps (:func:`_path`) from its ``count`` active points."""
     nf, ni, seen, active = work.nf, work.ni, work.seen, work.active
@@ -550,15 +562,32 @@ def lengths_and_jacobians(
     every end adds its own motion e . R dx/dq. ``failed``: -1, or the path wrap whose surface
     could not be computed (an ellipsoid's ``NOT_CONVERGED``), ``ends`` (2, 3) its segment's
     ends in its frame."""
+    work = path_work(paths, R.shape[0], J.shape[2])
+    return lengths_and_jacobians_into(work, paths, R, o, J, q, local, dlocal)
+
+
+@njit(cache=True, inline="always")
+def lengths_and_jacobians_into(
+    work: Work,
+    paths: Paths,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    J: NDArray[np.float64],
+    q: NDArray[np.float64],
+    local: NDArray[np.float64],
+    dlocal: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int, NDArray[np.float64]]:
+    """:func:`lengths_and_jacobians` in the working arrays ``work`` (:func:`path_work`, made
+    once for the paths, nb and n): returns its arrays ``work.lengths``, ``work.dl`` and
+    ``work.ends``, which the next call overwrites."""
     m = paths.muscle_points.shape[0] - 1
     nb = R.shape[0]
     jacobians = J.shape[0] > 0
     n = J.shape[2]
-    lengths = np.empty(m)
-    dl = np.zeros((m, n))
-    pull = np.zeros((nb, 6))
-    pulled = np.zeros(nb, np.bool_)
-    work = _work(paths)
+    if work.dl.shape != (m, n) or work.pull.shape[0] != nb:
+        raise ValueError("the path work arrays were made for other paths, bodies or coordinates")
+    lengths, dl, pull, pulled = work.lengths, work.dl, work.pull, work.pulled
+    dl[:] = 0.0
     nf, ni, seen = work.nf, work.ni, work.seen
     point_moving = paths.point_moving
     for k in range(m):
@@ -646,7 +675,7 @@ def path_nodes(
     first = np.zeros(m + 1, np.int64)
     nodes_f = np.empty((cap, _NF))
     nodes_i = np.empty((cap, _NI), np.int64)
-    work = _work(paths)
+    work = path_work(paths, R.shape[0], 0)
     nf, ni, seen = work.nf, work.ni, work.seen
     at, failed = 0, -1
     for k in range(m):
