@@ -123,7 +123,8 @@ class Work(NamedTuple):
     """The working arrays of the paths' evaluation (:func:`path_work`), sized for the largest path
     of the model: the nodes (float, int), ``seen``, which points are ``active``, the wrap
     surfaces' frames (R, o), the wraps met (float, int), the wraps' ``order`` and last
-    ``result`` codes, ``ends`` (2, 3): a segment's ends in a wrap frame; and the results of
+    ``result`` codes, ``ends`` (2, 3): a segment's ends in a wrap frame; all the muscles'
+    nodes (float, int; muscle k's from row ``node_first[k]``); and the results of
     :func:`lengths_and_jacobians_into`: ``lengths`` (m,), ``dl`` (m, n) and each body's
     ``pull`` (nb, 6) (``pulled``: whether it has one)."""
 
@@ -138,6 +139,9 @@ class Work(NamedTuple):
     order: np.ndarray
     result: np.ndarray
     ends: np.ndarray
+    nodes_f: np.ndarray
+    nodes_i: np.ndarray
+    node_first: np.ndarray
     lengths: np.ndarray
     dl: np.ndarray
     pull: np.ndarray
@@ -162,6 +166,7 @@ def path_work(paths: Paths, nb: int, n: int) -> Work:
         npts_max = max(npts_max, npts)
         memo = max(memo, _passes(nw) * nw * (npts + 2 * nw))
     m = paths.muscle_points.shape[0] - 1
+    total = paths.muscle_points[m] + 2 * paths.muscle_wraps[m]
     return Work(
         np.empty((cap, _NF)),
         np.empty((cap, _NI), np.int64),
@@ -174,6 +179,9 @@ def path_work(paths: Paths, nb: int, n: int) -> Work:
         np.zeros(nw_max, np.int64),
         np.zeros(nw_max, np.int64),
         np.zeros((2, 3)),
+        np.empty((total, _NF)),
+        np.empty((total, _NI), np.int64),
+        np.zeros(m + 1, np.int64),
         np.zeros(m),
         np.zeros((m, n)),
         np.zeros((nb, 6)),
@@ -199,11 +207,9 @@ def _put(x: NDArray[np.float64], k: int, c: int, v: _T3) -> None:
 
 
 @njit(cache=True)
-def _distance(nf: NDArray[np.float64], i: int, j: int) -> float:
-    """The distance between the positions read of nodes i and j."""
-    x = nf[j, _R] - nf[i, _R]
-    y = nf[j, _R + 1] - nf[i, _R + 1]
-    z = nf[j, _R + 2] - nf[i, _R + 2]
+def _length(a: _T3, b: _T3) -> float:
+    """|a - b|."""
+    x, y, z = a[0] - b[0], a[1] - b[1], a[2] - b[2]
     return np.sqrt(x * x + y * y + z * z)
 
 
@@ -262,19 +268,22 @@ def _seen_length(
     """The path length as OpenSim's ``calcLengthAfterPathComputation`` reads it: the straight
     segments between the positions read and the paths on the wrap surfaces."""
     _read(nf, ni, seen, 0, count)
-    total = 0.0
-    for k in range(count - 1):
-        if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
-            total += nf[k + 1, _WL]
-        else:
-            x = nf[k + 1, _R] - nf[k, _R]
-            y = nf[k + 1, _R + 1] - nf[k, _R + 1]
-            z = nf[k + 1, _R + 2] - nf[k, _R + 2]
-            total += np.sqrt(x * x + y * y + z * z)
-    return total
+    return _read_length(nf, ni, 0, count)
 
 
 @njit(cache=True)
+def _read_length(nf: NDArray[np.float64], ni: NDArray[np.int64], a: int, z: int) -> float:
+    """:func:`_seen_length` of the nodes a to z - 1, all read."""
+    total = 0.0
+    for k in range(a, z - 1):
+        if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
+            total += nf[k + 1, _WL]
+        else:
+            total += _length(_row(nf, k + 1, _R), _row(nf, k, _R))
+    return total
+
+
+@njit(cache=True, inline="always")
 def _move(nf: NDArray[np.float64], ni: NDArray[np.int64], j: int, k: int) -> None:
     """Node j = node k."""
     for c in range(_NF):
@@ -388,158 +397,173 @@ def _met(
     return -1
 
 
-@njit(cache=True, inline="always")
-def _path(
+@njit(cache=True)
+def _paths(
     work: Work,
     paths: Paths,
-    m: int,
     R: NDArray[np.float64],
     o: NDArray[np.float64],
     q: NDArray[np.float64],
     local: NDArray[np.float64],
 ) -> tuple[int, int]:
-    """The current path of muscle m into ``work`` (OpenSim's ``GeometryPath::computePath`` and
-    ``applyWrapObjects``): (node count, the path wrap whose surface failed or -1; then
-    ``work.ends`` holds its segment's ends in its frame). Inlined into its callers, as
-    :func:`_wrap_path`: a call would count the references to every array of ``work`` and
-    ``paths``, a third of the time of a path without wraps."""
-    nf, ni, active = work.nf, work.ni, work.active
-    p0, npts = paths.muscle_points[m], paths.muscle_points[m + 1] - paths.muscle_points[m]
-    nw = paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
+    """The current path of every muscle (OpenSim's ``GeometryPath::computePath`` and
+    ``applyWrapObjects``), muscle k's nodes, read, into ``work.nodes_f``, ``work.nodes_i``
+    from row ``work.node_first[k]``: (muscles done, the path wrap whose surface failed or -1;
+    then ``work.ends`` holds its segment's ends in its frame). One function for all the
+    muscles: numba counts the references to every array of ``work`` and ``paths`` at each call
+    of a function it cannot simplify, a third of the time of a path without wraps."""
+    nf, ni, seen, active = work.nf, work.ni, work.seen, work.active
+    memo_f, memo_i, ends = work.memo_f, work.memo_i, work.ends
+    order, result = work.order, work.result
+    frames_R, frames_o = work.frames_R, work.frames_o
+    nodes_f, nodes_i, node_first = work.nodes_f, work.nodes_i, work.node_first
     point_coordinate, point_range, point_body = (
         paths.point_coordinate,
         paths.point_range,
         paths.point_body,
     )
-    count = 0
-    for i in range(npts):
-        j = p0 + i
-        c = point_coordinate[j]
-        if c < 0:
-            active[i] = True
-        else:
-            x = q[c]
-            lo, hi = point_range[j, 0], point_range[j, 1]
-            active[i] = lo - CONDITIONAL_TOLERANCE <= x <= hi + CONDITIONAL_TOLERANCE
-        if active[i]:
-            b = point_body[j]
-            at = _row(local, j, 0)
-            p = _place(R, o, b, at)
-            _put(nf, count, _P, p)
-            _put(nf, count, _R, p)
-            _put(nf, count, _L, at)
-            nf[count, _WL] = 0.0
-            ni[count, _BODY], ni[count, _SOURCE], ni[count, _WRAP] = b, i, -1
-            ni[count, _SECOND], ni[count, _KNOWN] = 0, 1
-            count += 1
-    if nw == 0:
-        return count, -1
-    return _wrap_path(work, paths, m, R, o, count)
-
-
-@njit(cache=True, inline="always")
-def _wrap_path(
-    work: Work, paths: Paths, m: int, R: NDArray[np.float64], o: NDArray[np.float64], count: int
-) -> tuple[int, int]:
-    """The passes over muscle m's wraps (:func:`_path`) from its ``count`` active points."""
-    nf, ni, seen, active = work.nf, work.ni, work.seen, work.active
-    memo_f, memo_i, ends = work.memo_f, work.memo_i, work.ends
-    order, result = work.order, work.result
-    frames_R, frames_o, poses = work.frames_R, work.frames_o, paths.wrap_pose
-    w0, nw = paths.muscle_wraps[m], paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
-    single = nw == 1
-    for i in range(nw):
-        _wrap_frame(work.frames_R, work.frames_o, i, paths.wrap_body[w0 + i], poses, w0 + i, R, o)
-        seen[i, 0, 3] = seen[i, 1, 3] = 0.0
-        order[i] = i
-        result[i] = NO_WRAP
-    memos = 0
-    last = np.inf
-    for kk in range(_passes(nw)):
-        for i in range(nw):
-            wi = order[i]
-            w = w0 + wi
-            result[i] = NO_WRAP
-            count = _drop(nf, ni, count, wi)
-            if not paths.wrap_active[w]:
-                continue
-            first = final = -1
-            for j in range(paths.wrap_start[w], paths.wrap_end[w] + 1):
-                if active[j]:
-                    if first < 0:
-                        first = j
-                    final = j
-            if first < 0:
-                return count, -1
-            start = end = 0
-            for k in range(count):
-                if ni[k, _SOURCE] == first:
-                    start = k
+    wrap_kind, wrap_body, poses, wrap_size = (
+        paths.wrap_kind,
+        paths.wrap_body,
+        paths.wrap_pose,
+        paths.wrap_size,
+    )
+    wrap_axis, wrap_sign, wrap_method = paths.wrap_axis, paths.wrap_sign, paths.wrap_method
+    wrap_start, wrap_end, wrap_active = paths.wrap_start, paths.wrap_end, paths.wrap_active
+    muscles = paths.muscle_points.shape[0] - 1
+    node_first[0] = 0
+    for m in range(muscles):
+        p0, npts = paths.muscle_points[m], paths.muscle_points[m + 1] - paths.muscle_points[m]
+        w0, nw = paths.muscle_wraps[m], paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
+        count = 0
+        for i in range(npts):
+            j = p0 + i
+            c = point_coordinate[j]
+            if c < 0:
+                active[i] = True
+            else:
+                x = q[c]
+                lo, hi = point_range[j, 0], point_range[j, 1]
+                active[i] = lo - CONDITIONAL_TOLERANCE <= x <= hi + CONDITIONAL_TOLERANCE
+            if active[i]:
+                b = point_body[j]
+                at = _row(local, j, 0)
+                p = _place(R, o, b, at)
+                _put(nf, count, _P, p)
+                _put(nf, count, _R, p)
+                _put(nf, count, _L, at)
+                nf[count, _WL] = 0.0
+                ni[count, _BODY], ni[count, _SOURCE], ni[count, _WRAP] = b, i, -1
+                ni[count, _SECOND], ni[count, _KNOWN] = 0, 1
+                count += 1
+        if nw > 0:  # the passes over the wraps
+            single = nw == 1
+            for i in range(nw):
+                _wrap_frame(frames_R, frames_o, i, wrap_body[w0 + i], poses, w0 + i, R, o)
+                seen[i, 0, 3] = seen[i, 1, 3] = 0.0
+                order[i] = i
+                result[i] = NO_WRAP
+            memos = 0
+            last = np.inf
+            stop = False
+            for kk in range(_passes(nw)):
+                for i in range(nw):
+                    wi = order[i]
+                    w = w0 + wi
+                    result[i] = NO_WRAP
+                    count = _drop(nf, ni, count, wi)
+                    if not wrap_active[w]:
+                        continue
+                    first = final = -1
+                    for j in range(wrap_start[w], wrap_end[w] + 1):
+                        if active[j]:
+                            if first < 0:
+                                first = j
+                            final = j
+                    if first < 0:  # (OpenSim ends the passes here)
+                        stop = True
+                        break
+                    start = end = 0
+                    for k in range(count):
+                        if ni[k, _SOURCE] == first:
+                            start = k
+                            break
+                    for k in range(count):
+                        if ni[k, _SOURCE] == final:
+                            end = k
+                            break
+                    Rw = _matrix(frames_R, wi)
+                    ow = _row(frames_o, wi, 0)
+                    kind, size = wrap_kind[w], _row(wrap_size, w, 0)
+                    axis, sign, method = wrap_axis[w], wrap_sign[w], wrap_method[w]
+                    best, least = -1, np.inf
+                    best_r1 = best_r2 = (0.0, 0.0, 0.0)
+                    best_len = 0.0
+                    for k in range(start, end):
+                        if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
+                            continue
+                        e0, e1 = _row(nf, k, _P), _row(nf, k + 1, _P)
+                        hit = _met(memo_f, memo_i, memos, wi, e0, e1)
+                        if hit >= 0:
+                            code, wlen = memo_i[hit, 1], memo_f[hit, _LEN]
+                            r1, r2 = _row(memo_f, hit, _R1), _row(memo_f, hit, _R2)
+                        else:
+                            p1, p2 = _in_frame(Rw, ow, e0), _in_frame(Rw, ow, e1)
+                            code, r1, r2, wlen = _surface(
+                                kind, size, axis, sign, method, p1, p2, single
+                            )
+                            if code < 0:
+                                for d in range(3):
+                                    ends[0, d], ends[1, d] = p1[d], p2[d]
+                                return m, w
+                            if memos < memo_i.shape[0]:
+                                memo_i[memos, 0], memo_i[memos, 1] = wi, code
+                                for d in range(3):
+                                    memo_f[memos, d] = e0[d]
+                                    memo_f[memos, 3 + d] = e1[d]
+                                    memo_f[memos, _R1 + d] = r1[d]
+                                    memo_f[memos, _R2 + d] = r2[d]
+                                memo_f[memos, _LEN] = wlen
+                                memos += 1
+                        result[i] = code
+                        if code == MANDATORY_WRAP:
+                            best, best_r1, best_r2, best_len = k + 1, r1, r2, wlen
+                            break
+                        if code == WRAPPED:
+                            _read(nf, ni, seen, k, k + 2)
+                            change = (
+                                _gap(Rw, ow, r1, _row(nf, k, _R))
+                                + wlen
+                                + _gap(Rw, ow, r2, _row(nf, k + 1, _R))
+                                - _length(_row(nf, k + 1, _R), _row(nf, k, _R))
+                            )
+                            if change < least:
+                                best, least = k + 1, change
+                                best_r1, best_r2, best_len = r1, r2, wlen
+                    if best >= 0:
+                        b = wrap_body[w]
+                        count = _insert_tangents(
+                            nf, ni, count, best, b, poses, w, wi, best_r1, best_r2, best_len, R, o
+                        )
+                if stop:
                     break
-            for k in range(count):
-                if ni[k, _SOURCE] == final:
-                    end = k
+                length = _seen_length(nf, ni, seen, count)
+                if abs(length - last) < WRAP_CONVERGENCE:
                     break
-            Rw = _matrix(frames_R, wi)
-            ow = _row(frames_o, wi, 0)
-            kind, size = paths.wrap_kind[w], _row(paths.wrap_size, w, 0)
-            axis, sign, method = paths.wrap_axis[w], paths.wrap_sign[w], paths.wrap_method[w]
-            best, least = -1, np.inf
-            best_r1 = best_r2 = (0.0, 0.0, 0.0)
-            best_len = 0.0
-            for k in range(start, end):
-                if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
-                    continue
-                e0, e1 = _row(nf, k, _P), _row(nf, k + 1, _P)
-                hit = _met(memo_f, memo_i, memos, wi, e0, e1)
-                if hit >= 0:
-                    code, wlen = memo_i[hit, 1], memo_f[hit, _LEN]
-                    r1, r2 = _row(memo_f, hit, _R1), _row(memo_f, hit, _R2)
-                else:
-                    p1, p2 = _in_frame(Rw, ow, e0), _in_frame(Rw, ow, e1)
-                    code, r1, r2, wlen = _surface(kind, size, axis, sign, method, p1, p2, single)
-                    if code < 0:
-                        for d in range(3):
-                            ends[0, d], ends[1, d] = p1[d], p2[d]
-                        return count, w
-                    if memos < memo_i.shape[0]:
-                        memo_i[memos, 0], memo_i[memos, 1] = wi, code
-                        for d in range(3):
-                            memo_f[memos, d] = e0[d]
-                            memo_f[memos, 3 + d] = e1[d]
-                            memo_f[memos, _R1 + d] = r1[d]
-                            memo_f[memos, _R2 + d] = r2[d]
-                        memo_f[memos, _LEN] = wlen
-                        memos += 1
-                result[i] = code
-                if code == MANDATORY_WRAP:
-                    best, best_r1, best_r2, best_len = k + 1, r1, r2, wlen
-                    break
-                if code == WRAPPED:
-                    _read(nf, ni, seen, k, k + 2)
-                    change = (
-                        _gap(Rw, ow, r1, _row(nf, k, _R))
-                        + wlen
-                        + _gap(Rw, ow, r2, _row(nf, k + 1, _R))
-                        - _distance(nf, k, k + 1)
-                    )
-                    if change < least:
-                        best, least = k + 1, change
-                        best_r1, best_r2, best_len = r1, r2, wlen
-            if best >= 0:
-                b = paths.wrap_body[w]
-                count = _insert_tangents(
-                    nf, ni, count, best, b, poses, w, wi, best_r1, best_r2, best_len, R, o
-                )
-        length = _seen_length(nf, ni, seen, count)
-        if abs(length - last) < WRAP_CONVERGENCE:
-            break
-        last = length
-        if kk == 0 and nw > 1:
-            if result[0] == NO_WRAP and result[1] == INSIDE_RADIUS:
-                order[0], order[1] = 1, 0
-                count = _drop(nf, ni, count, 0)
-    return count, -1
+                last = length
+                if kk == 0 and nw > 1:
+                    if result[0] == NO_WRAP and result[1] == INSIDE_RADIUS:
+                        order[0], order[1] = 1, 0
+                        count = _drop(nf, ni, count, 0)
+        _read(nf, ni, seen, 0, count)
+        base = node_first[m]
+        for k in range(count):
+            for c in range(_NF):
+                nodes_f[base + k, c] = nf[k, c]
+            for c in range(_NI):
+                nodes_i[base + k, c] = ni[k, c]
+        node_first[m + 1] = base + count
+    return muscles, -1
 
 
 @njit(cache=True)
@@ -588,22 +612,23 @@ def lengths_and_jacobians_into(
         raise ValueError("the path work arrays were made for other paths, bodies or coordinates")
     lengths, dl, pull, pulled = work.lengths, work.dl, work.pull, work.pulled
     dl[:] = 0.0
-    nf, ni, seen = work.nf, work.ni, work.seen
+    _, failed = _paths(work, paths, R, o, q, local)
+    if failed >= 0:
+        return lengths, dl, failed, work.ends
+    nf, ni, node_first = work.nodes_f, work.nodes_i, work.node_first
     point_moving = paths.point_moving
     for k in range(m):
-        count, failed = _path(work, paths, k, R, o, q, local)
-        if failed >= 0:
-            return lengths, dl, failed, work.ends
-        lengths[k] = _seen_length(nf, ni, seen, count)
+        a, z = node_first[k], node_first[k + 1]
+        lengths[k] = _read_length(nf, ni, a, z)
         if not jacobians:
             continue
         pull[:] = 0.0
         pulled[:] = False
         p0 = paths.muscle_points[k]
-        for s in range(count - 1):
+        for s in range(a, z - 1):
             if ni[s, _WRAP] >= 0 and ni[s, _WRAP] == ni[s + 1, _WRAP]:
                 continue
-            norm = _distance(nf, s, s + 1)
+            norm = _length(_row(nf, s + 1, _R), _row(nf, s, _R))
             if norm == 0:
                 continue
             ex = (nf[s + 1, _R] - nf[s, _R]) / norm
@@ -671,22 +696,12 @@ def path_nodes(
     muscle's wraps; -1: none) (N,), length on the wrap surface before the node (N,) m, failed,
     ends) (``failed``, ``ends`` as :func:`lengths_and_jacobians`')."""
     m = paths.muscle_points.shape[0] - 1
-    cap = paths.muscle_points[m] + 2 * paths.muscle_wraps[m]
-    first = np.zeros(m + 1, np.int64)
-    nodes_f = np.empty((cap, _NF))
-    nodes_i = np.empty((cap, _NI), np.int64)
     work = path_work(paths, R.shape[0], 0)
-    nf, ni, seen = work.nf, work.ni, work.seen
-    at, failed = 0, -1
-    for k in range(m):
-        count, failed = _path(work, paths, k, R, o, q, local)
-        if failed >= 0:
-            break
-        _read(nf, ni, seen, 0, count)
-        nodes_f[at : at + count] = nf[:count]
-        nodes_i[at : at + count] = ni[:count]
-        at += count
-        first[k + 1] = at
+    done, failed = _paths(work, paths, R, o, q, local)
+    first = np.zeros(m + 1, np.int64)
+    first[: done + 1] = work.node_first[: done + 1]
+    at = first[done]
+    nodes_f, nodes_i = work.nodes_f, work.nodes_i
     nodes_f, nodes_i = nodes_f[:at], nodes_i[:at]
     return (
         first,
