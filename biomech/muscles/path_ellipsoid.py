@@ -290,7 +290,7 @@ def _fan_sum(r1: _T3, r1r2: _T3, a: _T3, dims: _T3) -> tuple[bool, _T3]:
     return True, (sx, sy, sz)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _solve(m: NDArray[np.float64], b: NDArray[np.float64]) -> None:
     """b = m^-1 b in place, m (n x n) destroyed: Gaussian elimination with partial pivoting
     (LAPACK's ``gesv``: the first row of the largest |entry| in the column is the pivot; an

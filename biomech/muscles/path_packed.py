@@ -397,7 +397,7 @@ def _met(
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _paths(
     work: Work,
     paths: Paths,
