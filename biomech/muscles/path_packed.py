@@ -16,9 +16,10 @@ a moving point's are functions of the coordinates, evaluated by its
 location (``dlocal`` is read for the moving points only, so a model without any may pass a
 (0, 3, n) array). A compiled caller takes the packing of :mod:`biomech.muscles.path`
 (``_packing(model)``: ``paths``, ``frames`` the Pinocchio frame ids of the bodies in order,
-``locations``) once, and per evaluation the frames' rotations, origins and Jacobians in the
-independent coordinates. numba caches the compiled kernels with the wrap kernels built in and
-checks only this file's date: after a change to :mod:`~biomech.muscles.path_wrap` or
+``locations``) and the working arrays (:func:`path_work`) once, and per evaluation the frames'
+rotations, origins and Jacobians in the independent coordinates
+(:func:`lengths_and_jacobians_into`). numba caches the compiled kernels with the wrap kernels
+built in and checks only this file's date: after a change to :mod:`~biomech.muscles.path_wrap` or
 :mod:`~biomech.muscles.path_ellipsoid` alone, delete this module's ``__pycache__/*.nbi`` and
 ``*.nbc`` files (or touch this file) to compile them again.
 """
