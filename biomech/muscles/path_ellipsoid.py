@@ -42,8 +42,9 @@ so that a compiled caller can run it, and returns the codes ``NOT_CONVERGED`` an
 ``LEAVES_SURFACE`` where :func:`ellipsoid`, its wrapper, raises the error
 (:func:`ellipsoid_error`). The fan's chord points take their Newton steps side by side, in
 loops the compiler vectorises, each point its own steps (to the last bit one nearest-point
-solve at a time); the 4 x 4 inverses of the tangent-point iteration are LAPACK's ``gesv`` on
-the identity, as ``numpy.linalg.inv``'s.
+solve at a time); the tangent-point iteration's 4 x 4 systems are solved in place by Gaussian
+elimination with partial pivoting (:func:`_solve`, no allocation; OpenSim multiplies by the
+inverse, the same step to rounding).
 """
 
 from __future__ import annotations
@@ -51,8 +52,7 @@ from __future__ import annotations
 from math import acos, cos, inf, pi, sin, sqrt
 
 import numpy as np
-from numba import njit, types
-from numba.np.linalg import _LAPACK, F_INT_nptype
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from biomech.errors import BiomechError
@@ -64,6 +64,7 @@ from biomech.muscles.path_wrap import (
     Wrap,
     _add,
     _cross,
+    _div,
     _dot,
     _sub,
 )
@@ -105,7 +106,6 @@ CLOSEST_ITERATIONS, CLOSEST_TOLERANCE = 64, 1e-9
 EPS = float(np.finfo(float).eps)
 
 _T3 = tuple[float, float, float]  # a 3-vector inside the kernels
-_GESV = _LAPACK().numba_xgesv(types.float64)  # LAPACK's dgesv, as numba's np.linalg calls it
 
 
 class EllipsoidError(BiomechError):
@@ -290,22 +290,36 @@ def _fan_sum(r1: _T3, r1r2: _T3, a: _T3, dims: _T3) -> tuple[bool, _T3]:
     return True, (sx, sy, sz)
 
 
-@njit(cache=True)
-def _inverse(m: NDArray[np.float64]) -> NDArray[np.float64]:
-    """m^-1 as ``np.linalg.inv`` computes it (LAPACK's gesv on the identity; numpy's and
-    numba's use the same OpenBLAS routine and agree to the bit), without numba's test that m
-    is finite: where the damping of the tangent-point iteration overflows, m is infinite and
-    the iteration goes on with LAPACK's answer, as numpy's and OpenSim's."""
+@njit(cache=True, inline="always")
+def _solve(m: NDArray[np.float64], b: NDArray[np.float64]) -> None:
+    """b = m^-1 b in place, m (n x n) destroyed: Gaussian elimination with partial pivoting
+    (LAPACK's ``gesv``: the first row of the largest |entry| in the column is the pivot; an
+    exactly zero pivot is a singular matrix, numpy's ``LinAlgError``). No test that m is
+    finite: where the damping of the tangent-point iteration overflows, m's diagonal is
+    infinite, the step comes out zero and the iteration goes on, as with numpy's and
+    OpenSim's solvers."""
     n = m.shape[0]
-    lu, x = np.empty((n, n)), np.zeros((n, n))  # (LAPACK's column-major m, the identity)
-    for i in range(n):
-        x[i, i] = 1.0
-        for j in range(n):
-            lu[j, i] = m[i, j]
-    pivots = np.empty(n, dtype=F_INT_nptype)
-    if _GESV(ord("d"), n, n, lu.ctypes, n, pivots.ctypes, x.ctypes, n) != 0:
-        raise np.linalg.LinAlgError("Singular matrix")
-    return x.T  # (column-major)
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(m[i, k]) > abs(m[p, k]):
+                p = i
+        if m[p, k] == 0.0:
+            raise np.linalg.LinAlgError("Singular matrix")
+        if p != k:
+            for j in range(k, n):
+                m[k, j], m[p, j] = m[p, j], m[k, j]
+            b[k], b[p] = b[p], b[k]
+        for i in range(k + 1, n):
+            f = m[i, k] / m[k, k]
+            for j in range(k + 1, n):
+                m[i, j] -= f * m[k, j]
+            b[i] -= f * b[k]
+    for k in range(n - 1, -1, -1):
+        x = b[k]
+        for j in range(k + 1, n):
+            x -= m[k, j] * b[j]
+        b[k] = x / m[k, k]
 
 
 @njit(cache=True)
@@ -345,7 +359,7 @@ def _tangent_point(pe: float, r0: _T3, p: _T3, a: _T3, vs: _T3, vs4: float) -> _
     for i in range(3):
         J[i, 0] = vs[i]
         J[i, 3] = 2.0 * p[i] / aa[i]
-    JJ = np.empty((4, 4))
+    JJ, lu = np.empty((4, 4)), np.empty((4, 4))
     v = np.empty(4)
     diag = np.empty(4)
     vt = np.empty(4)
@@ -367,17 +381,14 @@ def _tangent_point(pe: float, r0: _T3, p: _T3, a: _T3, vs: _T3, vs4: float) -> _
         vt[:] = 0.0
         steps = 0
         while ssq >= ssqo and steps < TANGENT_STEPS:
+            for i in range(4):  # vt = dd (JJ + alpha diag JJ)^-1 v / 16
+                for j in range(4):
+                    lu[i, j] = JJ[i, j]
+                lu[i, i] = diag[i] * (1.0 + alpha)
+                vt[i] = v[i]
+            _solve(lu, vt)
             for i in range(4):
-                JJ[i, i] = diag[i] * (1.0 + alpha)
-            inv = _inverse(JJ)
-            for i in range(4):
-                vt[i] = (
-                    0.0
-                    + dd * inv[i, 0] * v[0] / 16.0
-                    + dd * inv[i, 1] * v[1] / 16.0
-                    + dd * inv[i, 2] * v[2] / 16.0
-                    + dd * inv[i, 3] * v[3] / 16.0
-                )
+                vt[i] = dd * vt[i] / 16.0
             x, y, z, d1 = x + vt[0], y + vt[1], z + vt[2], d1 + vt[3]
             ssqo = ssq
             e0, e1, e2, e3, ssq = _residuals(x, y, z, d1, a, p, vs, vs4)
@@ -513,11 +524,78 @@ def _wrapping_plane_point(
 
 
 @njit(cache=True)
-def _array(v: _T3, k: float) -> NDArray[np.float64]:
-    """v / k as a numpy array."""
-    out = np.empty(3)
+def _ellipsoid(
+    p1: _T3, p2: _T3, d: _T3, axis: int, sign: int, method: int
+) -> tuple[int, _T3, _T3, float]:
+    """:func:`ellipsoid_kernel` on tuples (numba counts the references to array arguments at
+    every call: a compiled caller in a loop passes tuples)."""
+    zeros = (0.0, 0.0, 0.0)
+    factor = 3.0 / (d[0] + d[1] + d[2])
+    q1 = (p1[0] * factor, p1[1] * factor, p1[2] * factor)  # p1, p2 scaled
+    q2 = (p2[0] * factor, p2[1] * factor, p2[2] * factor)
+    a = (d[0] * factor, d[1] * factor, d[2] * factor)
+    q1e = q2e = -1.0
     for i in range(3):
-        out[i] = v[i] / k
+        q1e += (q1[i] / a[i]) * (q1[i] / a[i])
+        q2e += (q2[i] / a[i]) * (q2[i] / a[i])
+    if q1e < -INSIDE or q2e < -INSIDE:
+        return INSIDE_RADIUS, zeros, zeros, 0.0
+    q1q2 = _sub(q1, q2)
+    if abs(_dot(_normalize(q1), _normalize(q2)) - 1.0) < COLLINEAR:
+        return NO_WRAP, zeros, zeros, 0.0
+    f1 = (q1q2[0] / a[0], q1q2[1] / a[1], q1q2[2] / a[2])
+    f2 = (q2[0] / a[0], q2[1] / a[1], q2[2] / a[2])
+    aa, bb, cc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
+    disc = bb * bb - 4.0 * aa * cc
+    if disc <= 0.0:  # (OpenSim goes on at 0, a line touching the surface, into 0 / 0)
+        return NO_WRAP, zeros, zeros, 0.0
+    l1, l2 = (-bb + sqrt(disc)) / (2.0 * aa), (-bb - sqrt(disc)) / (2.0 * aa)
+    if not (0.0 < l1 < 1.0) or not (0.0 < l2 < 1.0):
+        return NO_WRAP, zeros, zeros, 0.0
+    # the chord's ends on the surface
+    r1 = (q2[0] + l1 * q1q2[0], q2[1] + l1 * q1q2[1], q2[2] + l1 * q1q2[2])
+    r2 = (q2[0] + l2 * q1q2[0], q2[1] + l2 * q1q2[1], q2[2] + l2 * q1q2[2])
+    ok, c1, t, fan_weight = _wrapping_plane_point(r1, r2, q1q2, a, d, method)
+    if not ok:
+        return NOT_CONVERGED, c1, zeros, 0.0
+    if method != AXIAL or 0.0 < t < 1.0:
+        r1 = r2 = c1  # the tangent points start from c1 (else from the chord's ends)
+    if sign != 0 and (1 if c1[axis] >= 0.0 else -1) != sign:
+        # mirror c1 to the active side, pulled back to the plane by the fan's weight
+        c1 = _with(c1, axis, -c1[axis])
+        r1 = r2 = c1
+        # (OpenSim's test for an unset fan weight, -inf == -inf within 2e-13, is never true)
+        if fan_weight > 0.0:
+            moved = c1[axis] + min(fan_weight, 1.0) * (0.0 - c1[axis])
+            ok, c1 = _nearest(a, d, _with(c1, axis, moved), -1)
+            if not ok:
+                return NOT_CONVERGED, c1, zeros, 0.0
+    vs = _normalize(_cross(q1q2, _sub(q1, c1)))
+    vs4 = -_dot(vs, c1)
+    r1 = _tangent_point(q1e, r1, q1, a, vs, vs4)
+    r2 = _tangent_point(q2e, r2, q2, a, vs, vs4)
+    far_side = False
+    while True:
+        ok, n, second, last, length = _surface_path(r1, r2, a, vs, vs4, far_side, factor)
+        if not ok:
+            return LEAVES_SURFACE, _div(r1, factor), _div(r2, factor), 0.0
+        if sign == 0 or n <= 2 or far_side:
+            break
+        # a path that leaves a tangent point backwards goes round the far side
+        if _dot(_normalize(_sub(q1, r1)), _normalize(_sub(second, r1))) > 0.0 or (
+            _dot(_normalize(_sub(q2, r2)), _normalize(_sub(last, r2))) > 0.0
+        ):
+            far_side = True
+            continue
+        break
+    return MANDATORY_WRAP, _div(r1, factor), _div(r2, factor), length / factor
+
+
+@njit(cache=True)
+def _array(v: _T3) -> NDArray[np.float64]:
+    """v as a numpy array."""
+    out = np.empty(3)
+    out[0], out[1], out[2] = v
     return out
 
 
@@ -536,67 +614,15 @@ def ellipsoid_kernel(
     r1, r2, length): r1, r2 zeros and length 0 when the code is not ``MANDATORY_WRAP``;
     ``NOT_CONVERGED``: r1 the point whose nearest point did not converge (scaled units);
     ``LEAVES_SURFACE``: r1, r2 the tangent points (m) (:func:`ellipsoid_error` words them)."""
-    zeros = np.zeros(3)
-    d = (dims[0], dims[1], dims[2])
-    factor = 3.0 / (d[0] + d[1] + d[2])
-    q1 = (p1[0] * factor, p1[1] * factor, p1[2] * factor)  # p1, p2 scaled
-    q2 = (p2[0] * factor, p2[1] * factor, p2[2] * factor)
-    a = (d[0] * factor, d[1] * factor, d[2] * factor)
-    q1e = q2e = -1.0
-    for i in range(3):
-        q1e += (q1[i] / a[i]) * (q1[i] / a[i])
-        q2e += (q2[i] / a[i]) * (q2[i] / a[i])
-    if q1e < -INSIDE or q2e < -INSIDE:
-        return INSIDE_RADIUS, zeros, zeros.copy(), 0.0
-    q1q2 = _sub(q1, q2)
-    if abs(_dot(_normalize(q1), _normalize(q2)) - 1.0) < COLLINEAR:
-        return NO_WRAP, zeros, zeros.copy(), 0.0
-    f1 = (q1q2[0] / a[0], q1q2[1] / a[1], q1q2[2] / a[2])
-    f2 = (q2[0] / a[0], q2[1] / a[1], q2[2] / a[2])
-    aa, bb, cc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
-    disc = bb * bb - 4.0 * aa * cc
-    if disc <= 0.0:  # (OpenSim goes on at 0, a line touching the surface, into 0 / 0)
-        return NO_WRAP, zeros, zeros.copy(), 0.0
-    l1, l2 = (-bb + sqrt(disc)) / (2.0 * aa), (-bb - sqrt(disc)) / (2.0 * aa)
-    if not (0.0 < l1 < 1.0) or not (0.0 < l2 < 1.0):
-        return NO_WRAP, zeros, zeros.copy(), 0.0
-    # the chord's ends on the surface
-    r1 = (q2[0] + l1 * q1q2[0], q2[1] + l1 * q1q2[1], q2[2] + l1 * q1q2[2])
-    r2 = (q2[0] + l2 * q1q2[0], q2[1] + l2 * q1q2[1], q2[2] + l2 * q1q2[2])
-    ok, c1, t, fan_weight = _wrapping_plane_point(r1, r2, q1q2, a, d, method)
-    if not ok:
-        return NOT_CONVERGED, _array(c1, 1.0), zeros, 0.0
-    if method != AXIAL or 0.0 < t < 1.0:
-        r1 = r2 = c1  # the tangent points start from c1 (else from the chord's ends)
-    if sign != 0 and (1 if c1[axis] >= 0.0 else -1) != sign:
-        # mirror c1 to the active side, pulled back to the plane by the fan's weight
-        c1 = _with(c1, axis, -c1[axis])
-        r1 = r2 = c1
-        # (OpenSim's test for an unset fan weight, -inf == -inf within 2e-13, is never true)
-        if fan_weight > 0.0:
-            moved = c1[axis] + min(fan_weight, 1.0) * (0.0 - c1[axis])
-            ok, c1 = _nearest(a, d, _with(c1, axis, moved), -1)
-            if not ok:
-                return NOT_CONVERGED, _array(c1, 1.0), zeros, 0.0
-    vs = _normalize(_cross(q1q2, _sub(q1, c1)))
-    vs4 = -_dot(vs, c1)
-    r1 = _tangent_point(q1e, r1, q1, a, vs, vs4)
-    r2 = _tangent_point(q2e, r2, q2, a, vs, vs4)
-    far_side = False
-    while True:
-        ok, n, second, last, length = _surface_path(r1, r2, a, vs, vs4, far_side, factor)
-        if not ok:
-            return LEAVES_SURFACE, _array(r1, factor), _array(r2, factor), 0.0
-        if sign == 0 or n <= 2 or far_side:
-            break
-        # a path that leaves a tangent point backwards goes round the far side
-        if _dot(_normalize(_sub(q1, r1)), _normalize(_sub(second, r1))) > 0.0 or (
-            _dot(_normalize(_sub(q2, r2)), _normalize(_sub(last, r2))) > 0.0
-        ):
-            far_side = True
-            continue
-        break
-    return MANDATORY_WRAP, _array(r1, factor), _array(r2, factor), length / factor
+    code, r1, r2, length = _ellipsoid(
+        (p1[0], p1[1], p1[2]),
+        (p2[0], p2[1], p2[2]),
+        (dims[0], dims[1], dims[2]),
+        axis,
+        sign,
+        method,
+    )
+    return code, _array(r1), _array(r2), length
 
 
 def _floats(v: ArrayLike) -> _T3:

@@ -16,9 +16,10 @@ a moving point's are functions of the coordinates, evaluated by its
 location (``dlocal`` is read for the moving points only, so a model without any may pass a
 (0, 3, n) array). A compiled caller takes the packing of :mod:`biomech.muscles.path`
 (``_packing(model)``: ``paths``, ``frames`` the Pinocchio frame ids of the bodies in order,
-``locations``) once, and per evaluation the frames' rotations, origins and Jacobians in the
-independent coordinates. numba caches the compiled kernels with the wrap kernels built in and
-checks only this file's date: after a change to :mod:`~biomech.muscles.path_wrap` or
+``locations``) and the working arrays (:func:`path_work`) once, and per evaluation the frames'
+rotations, origins and Jacobians in the independent coordinates
+(:func:`lengths_and_jacobians_into`). numba caches the compiled kernels with the wrap kernels
+built in and checks only this file's date: after a change to :mod:`~biomech.muscles.path_wrap` or
 :mod:`~biomech.muscles.path_ellipsoid` alone, delete this module's ``__pycache__/*.nbi`` and
 ``*.nbc`` files (or touch this file) to compile them again.
 """
@@ -33,6 +34,9 @@ from numpy.typing import NDArray
 
 from biomech.muscles import path_ellipsoid, path_wrap
 from biomech.muscles.path_wrap import INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, WRAPPED
+
+_T3 = tuple[float, float, float]  # a 3-vector inside the kernels
+_T33 = tuple[_T3, _T3, _T3]  # a 3 x 3 matrix, row by row
 
 #: OpenSim's GeometryPath: wrapping stops when the path length changes by less than this (m)
 WRAP_CONVERGENCE = 0.0005
@@ -86,19 +90,18 @@ class Paths(NamedTuple):
 
 @njit(cache=True)
 def _surface(
-    paths: Paths, w: int, p1: NDArray[np.float64], p2: NDArray[np.float64], single: bool
-) -> tuple[int, NDArray[np.float64], NDArray[np.float64], float]:
-    """(code, r1, r2, length) of path wrap ``w`` on the segment p1-p2 (wrap frame); a
-    cylinder's tangent points slide until the helix is tangent on a path of several wraps; an
-    ellipsoid's failure is a negative code (``path_ellipsoid.NOT_CONVERGED``, ...)."""
-    kind = paths.wrap_kind[w]
-    size = paths.wrap_size[w]
-    axis, sign = paths.wrap_axis[w], paths.wrap_sign[w]
+    kind: int, size: _T3, axis: int, sign: int, method: int, p1: _T3, p2: _T3, single: bool
+) -> tuple[int, _T3, _T3, float]:
+    """(code, r1, r2, length) of a path wrap of ``kind``, ``size`` (:attr:`Paths.wrap_size`),
+    quadrant and method on the segment p1-p2 (wrap frame); a cylinder's tangent points slide
+    until the helix is tangent on a path of several wraps; an ellipsoid's failure is a
+    negative code (``path_ellipsoid.NOT_CONVERGED``, ...). (On tuples: numba counts the
+    references to array arguments at every call.)"""
     if kind == CYLINDER:
-        return path_wrap.cylinder_kernel(p1, p2, size[0], size[1], axis, sign, not single)
+        return path_wrap._cylinder(p1, p2, size[0], size[1], axis, sign, not single)
     if kind == SPHERE:
-        return path_wrap.sphere_kernel(p1, p2, size[0], axis, sign)
-    return path_ellipsoid.ellipsoid_kernel(p1, p2, size, axis, sign, paths.wrap_method[w])
+        return path_wrap._sphere(p1, p2, size[0], axis, sign)
+    return path_ellipsoid._ellipsoid(p1, p2, size, axis, sign, method)
 
 
 # The nodes of a current path, row k of two arrays (numba passes a few arrays to a function
@@ -117,11 +120,14 @@ _BODY, _SOURCE, _WRAP, _SECOND, _KNOWN, _NI = 0, 1, 2, 3, 4, 5
 _ENDS, _R1, _R2, _LEN, _NM = 0, 6, 9, 12, 13
 
 
-class _Work(NamedTuple):
-    """The working arrays of one path evaluation, sized for the largest path of the model:
-    the nodes (float, int), ``seen``, which points are ``active``, the wrap surfaces' frames
-    (R, o), the wraps met (float, int), the wraps' ``order`` and last ``result`` codes, and
-    ``ends`` (2, 3): a segment's ends in a wrap frame."""
+class Work(NamedTuple):
+    """The working arrays of the paths' evaluation (:func:`path_work`), sized for the largest path
+    of the model: the nodes (float, int), ``seen``, which points are ``active``, the wrap
+    surfaces' frames (R, o), the wraps met (float, int), the wraps' ``order`` and last
+    ``result`` codes, ``ends`` (2, 3): a segment's ends in a wrap frame; all the muscles'
+    nodes (float, int; muscle k's from row ``node_first[k]``); and the results of
+    :func:`lengths_and_jacobians_into`: ``lengths`` (m,), ``dl`` (m, n) and each body's
+    ``pull`` (nb, 6) (``pulled``: whether it has one)."""
 
     nf: np.ndarray
     ni: np.ndarray
@@ -134,6 +140,13 @@ class _Work(NamedTuple):
     order: np.ndarray
     result: np.ndarray
     ends: np.ndarray
+    nodes_f: np.ndarray
+    nodes_i: np.ndarray
+    node_first: np.ndarray
+    lengths: np.ndarray
+    dl: np.ndarray
+    pull: np.ndarray
+    pulled: np.ndarray
 
 
 @njit(cache=True)
@@ -143,8 +156,9 @@ def _passes(nw: int) -> int:
 
 
 @njit(cache=True)
-def _work(paths: Paths) -> _Work:
-    """The working arrays for the paths' largest path."""
+def path_work(paths: Paths, nb: int, n: int) -> Work:
+    """The working arrays of :func:`lengths_and_jacobians_into` for ``paths`` on nb bodies
+    with n coordinates (0: lengths only)."""
     cap = nw_max = npts_max = memo = 1
     for m in range(paths.muscle_points.shape[0] - 1):
         npts = paths.muscle_points[m + 1] - paths.muscle_points[m]
@@ -152,7 +166,9 @@ def _work(paths: Paths) -> _Work:
         cap, nw_max = max(cap, npts + 2 * nw), max(nw_max, nw)
         npts_max = max(npts_max, npts)
         memo = max(memo, _passes(nw) * nw * (npts + 2 * nw))
-    return _Work(
+    m = paths.muscle_points.shape[0] - 1
+    total = paths.muscle_points[m] + 2 * paths.muscle_wraps[m]
+    return Work(
         np.empty((cap, _NF)),
         np.empty((cap, _NI), np.int64),
         np.zeros((nw_max, 2, 4)),
@@ -164,70 +180,86 @@ def _work(paths: Paths) -> _Work:
         np.zeros(nw_max, np.int64),
         np.zeros(nw_max, np.int64),
         np.zeros((2, 3)),
+        np.empty((total, _NF)),
+        np.empty((total, _NI), np.int64),
+        np.zeros(m + 1, np.int64),
+        np.zeros(m),
+        np.zeros((m, n)),
+        np.zeros((nb, 6)),
+        np.zeros(nb, np.bool_),
     )
 
 
 @njit(cache=True)
-def _place(
-    out: NDArray[np.float64],
-    k: int,
-    c: int,
-    R: NDArray[np.float64],
-    o: NDArray[np.float64],
-    b: int,
-    x: NDArray[np.float64],
-    j: int,
-    cx: int,
-) -> None:
-    """out[k, c:c+3] = o[b] + R[b] x[j, cx:cx+3] (R[b] 3 x 3)."""
-    x0, x1, x2 = x[j, cx], x[j, cx + 1], x[j, cx + 2]
-    for i in range(3):
-        out[k, c + i] = o[b, i] + (R[b, i, 0] * x0 + R[b, i, 1] * x1 + R[b, i, 2] * x2)
+def _place(R: NDArray[np.float64], o: NDArray[np.float64], b: int, x: _T3) -> _T3:
+    """o[b] + R[b] x (R[b] 3 x 3)."""
+    x0, x1, x2 = x
+    return (
+        o[b, 0] + (R[b, 0, 0] * x0 + R[b, 0, 1] * x1 + R[b, 0, 2] * x2),
+        o[b, 1] + (R[b, 1, 0] * x0 + R[b, 1, 1] * x1 + R[b, 1, 2] * x2),
+        o[b, 2] + (R[b, 2, 0] * x0 + R[b, 2, 1] * x1 + R[b, 2, 2] * x2),
+    )
 
 
 @njit(cache=True)
-def _distance(nf: NDArray[np.float64], i: int, j: int) -> float:
-    """The distance between the positions read of nodes i and j."""
-    x = nf[j, _R] - nf[i, _R]
-    y = nf[j, _R + 1] - nf[i, _R + 1]
-    z = nf[j, _R + 2] - nf[i, _R + 2]
+def _put(x: NDArray[np.float64], k: int, c: int, v: _T3) -> None:
+    """x[k, c:c+3] = v."""
+    x[k, c], x[k, c + 1], x[k, c + 2] = v
+
+
+@njit(cache=True)
+def _length(a: _T3, b: _T3) -> float:
+    """|a - b|."""
+    x, y, z = a[0] - b[0], a[1] - b[1], a[2] - b[2]
     return np.sqrt(x * x + y * y + z * z)
 
 
 @njit(cache=True)
-def _gap(
-    R: NDArray[np.float64],
-    o: NDArray[np.float64],
-    r: NDArray[np.float64],
-    nf: NDArray[np.float64],
-    k: int,
-) -> float:
-    """|o + R r - (node k's position read)|."""
-    x = (o[0] + (R[0, 0] * r[0] + R[0, 1] * r[1] + R[0, 2] * r[2])) - nf[k, _R]
-    y = (o[1] + (R[1, 0] * r[0] + R[1, 1] * r[1] + R[1, 2] * r[2])) - nf[k, _R + 1]
-    z = (o[2] + (R[2, 0] * r[0] + R[2, 1] * r[1] + R[2, 2] * r[2])) - nf[k, _R + 2]
+def _row(x: NDArray[np.float64], k: int, c: int) -> _T3:
+    """x[k, c:c+3]."""
+    return (x[k, c], x[k, c + 1], x[k, c + 2])
+
+
+@njit(cache=True)
+def _matrix(x: NDArray[np.float64], k: int) -> _T33:
+    """x[k] (3 x 3)."""
+    return (
+        (x[k, 0, 0], x[k, 0, 1], x[k, 0, 2]),
+        (x[k, 1, 0], x[k, 1, 1], x[k, 1, 2]),
+        (x[k, 2, 0], x[k, 2, 1], x[k, 2, 2]),
+    )
+
+
+@njit(cache=True)
+def _gap(Rw: _T33, ow: _T3, r: _T3, p: _T3) -> float:
+    """|ow + Rw r - p|."""
+    x = (ow[0] + (Rw[0][0] * r[0] + Rw[0][1] * r[1] + Rw[0][2] * r[2])) - p[0]
+    y = (ow[1] + (Rw[1][0] * r[0] + Rw[1][1] * r[1] + Rw[1][2] * r[2])) - p[1]
+    z = (ow[2] + (Rw[2][0] * r[0] + Rw[2][1] * r[1] + Rw[2][2] * r[2])) - p[2]
     return np.sqrt(x * x + y * y + z * z)
 
 
 @njit(cache=True)
 def _read(
-    nf: NDArray[np.float64], ni: NDArray[np.int64], seen: NDArray[np.float64], k: int
+    nf: NDArray[np.float64], ni: NDArray[np.int64], seen: NDArray[np.float64], k: int, end: int
 ) -> None:
-    """Node k's world position as OpenSim 4.6 reads it, into its ``_R`` columns: a tangent
-    point keeps the position it had the first time the evaluation read it (a cached
-    ``Point::getLocationInGround``, valid for the whole evaluation), while the wrapping of the
-    next segment and the point where the force acts use its latest location in its body; a
-    path point: its own."""
-    if ni[k, _KNOWN]:
-        return
-    w, s = ni[k, _WRAP], ni[k, _SECOND]
-    if seen[w, s, 3] == 0.0:
-        seen[w, s, 3] = 1.0
+    """Nodes k to end - 1's world positions as OpenSim 4.6 reads them, into their ``_R``
+    columns: a tangent point keeps the position it had the first time the evaluation read it
+    (a cached ``Point::getLocationInGround``, valid for the whole evaluation), while the
+    wrapping of the next segment and the point where the force acts use its latest location in
+    its body; a path point: its own. (One call for several nodes: numba counts the references
+    to the arrays at every call.)"""
+    for j in range(k, end):
+        if ni[j, _KNOWN]:
+            continue
+        w, s = ni[j, _WRAP], ni[j, _SECOND]
+        if seen[w, s, 3] == 0.0:
+            seen[w, s, 3] = 1.0
+            for i in range(3):
+                seen[w, s, i] = nf[j, _P + i]
         for i in range(3):
-            seen[w, s, i] = nf[k, _P + i]
-    for i in range(3):
-        nf[k, _R + i] = seen[w, s, i]
-    ni[k, _KNOWN] = 1
+            nf[j, _R + i] = seen[w, s, i]
+        ni[j, _KNOWN] = 1
 
 
 @njit(cache=True)
@@ -236,18 +268,23 @@ def _seen_length(
 ) -> float:
     """The path length as OpenSim's ``calcLengthAfterPathComputation`` reads it: the straight
     segments between the positions read and the paths on the wrap surfaces."""
-    total = 0.0
-    for k in range(count - 1):
-        _read(nf, ni, seen, k)
-        _read(nf, ni, seen, k + 1)
-        if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
-            total += nf[k + 1, _WL]
-        else:
-            total += _distance(nf, k, k + 1)
-    return total
+    _read(nf, ni, seen, 0, count)
+    return _read_length(nf, ni, 0, count)
 
 
 @njit(cache=True)
+def _read_length(nf: NDArray[np.float64], ni: NDArray[np.int64], a: int, z: int) -> float:
+    """:func:`_seen_length` of the nodes a to z - 1, all read."""
+    total = 0.0
+    for k in range(a, z - 1):
+        if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
+            total += nf[k + 1, _WL]
+        else:
+            total += _length(_row(nf, k + 1, _R), _row(nf, k, _R))
+    return total
+
+
+@njit(cache=True, inline="always")
 def _move(nf: NDArray[np.float64], ni: NDArray[np.int64], j: int, k: int) -> None:
     """Node j = node k."""
     for c in range(_NF):
@@ -274,27 +311,28 @@ def _insert_tangents(
     ni: NDArray[np.int64],
     count: int,
     at: int,
-    paths: Paths,
+    b: int,
+    poses: NDArray[np.float64],
     w: int,
     wi: int,
-    r1: NDArray[np.float64],
-    r2: NDArray[np.float64],
+    r1: _T3,
+    r2: _T3,
     length: float,
     R: NDArray[np.float64],
     o: NDArray[np.float64],
 ) -> int:
-    """Insert the tangent points r1, r2 (wrap frame) of path wrap w (the muscle's wrap wi)
-    before node ``at``; the new count."""
+    """Insert the tangent points r1, r2 (wrap frame) of path wrap w (the muscle's wrap wi,
+    fixed to body b at ``poses[w]``) before node ``at``; the new count."""
     for k in range(count - 1, at - 1, -1):
         _move(nf, ni, k + 2, k)
-    b = paths.wrap_body[w]
-    pose = paths.wrap_pose[w]
     for j in range(2):
         k = at + j
         r = r1 if j == 0 else r2
         for i in range(3):
-            nf[k, _L + i] = pose[i, 0] * r[0] + pose[i, 1] * r[1] + pose[i, 2] * r[2] + pose[i, 3]
-        _place(nf, k, _P, R, o, b, nf, k, _L)
+            nf[k, _L + i] = (
+                poses[w, i, 0] * r[0] + poses[w, i, 1] * r[1] + poses[w, i, 2] * r[2]
+            ) + poses[w, i, 3]
+        _put(nf, k, _P, _place(R, o, b, _row(nf, k, _L)))
         nf[k, _WL] = 0.0 if j == 0 else length
         ni[k, _BODY], ni[k, _SOURCE], ni[k, _WRAP] = b, -1, wi
         ni[k, _SECOND], ni[k, _KNOWN] = j, 0
@@ -306,36 +344,34 @@ def _wrap_frame(
     frames_R: NDArray[np.float64],
     frames_o: NDArray[np.float64],
     i: int,
-    paths: Paths,
+    b: int,
+    poses: NDArray[np.float64],
     w: int,
     R: NDArray[np.float64],
     o: NDArray[np.float64],
 ) -> None:
-    """The world orientation and origin of path wrap w's surface frame into frame i."""
-    b = paths.wrap_body[w]
-    pose = paths.wrap_pose[w]
+    """The world orientation and origin of path wrap w's surface frame (fixed to body b at
+    ``poses[w]``) into frame i."""
     for r in range(3):
         for c in range(3):
-            frames_R[i, r, c] = (
-                R[b, r, 0] * pose[0, c] + R[b, r, 1] * pose[1, c] + R[b, r, 2] * pose[2, c]
-            )
+            frames_R[i, r, c] = (R[b, r, 0] * poses[w, 0, c] + R[b, r, 1] * poses[w, 1, c]) + R[
+                b, r, 2
+            ] * poses[w, 2, c]
         frames_o[i, r] = o[b, r] + (
-            R[b, r, 0] * pose[0, 3] + R[b, r, 1] * pose[1, 3] + R[b, r, 2] * pose[2, 3]
+            (R[b, r, 0] * poses[w, 0, 3] + R[b, r, 1] * poses[w, 1, 3])
+            + R[b, r, 2] * poses[w, 2, 3]
         )
 
 
 @njit(cache=True)
-def _in_frame(
-    out: NDArray[np.float64],
-    Rw: NDArray[np.float64],
-    ow: NDArray[np.float64],
-    nf: NDArray[np.float64],
-    k: int,
-) -> None:
-    """out = Rw^T (node k's latest position - ow)."""
-    d0, d1, d2 = nf[k, _P] - ow[0], nf[k, _P + 1] - ow[1], nf[k, _P + 2] - ow[2]
-    for j in range(3):
-        out[j] = Rw[0, j] * d0 + Rw[1, j] * d1 + Rw[2, j] * d2
+def _in_frame(Rw: _T33, ow: _T3, p: _T3) -> _T3:
+    """Rw^T (p - ow)."""
+    d0, d1, d2 = p[0] - ow[0], p[1] - ow[1], p[2] - ow[2]
+    return (
+        Rw[0][0] * d0 + Rw[1][0] * d1 + Rw[2][0] * d2,
+        Rw[0][1] * d0 + Rw[1][1] * d1 + Rw[2][1] * d2,
+        Rw[0][2] * d0 + Rw[1][2] * d1 + Rw[2][2] * d2,
+    )
 
 
 @njit(cache=True)
@@ -344,17 +380,17 @@ def _met(
     memo_i: NDArray[np.int64],
     memos: int,
     wi: int,
-    nf: NDArray[np.float64],
-    k: int,
+    e0: _T3,
+    e1: _T3,
 ) -> int:
-    """The row of the wraps met of the muscle's wrap wi on the segment from node k to k + 1
-    (their latest positions, exactly), or -1."""
+    """The row of the wraps met of the muscle's wrap wi on the segment from e0 to e1 (world,
+    the nodes' latest positions, exactly), or -1."""
     for h in range(memos):
         if memo_i[h, 0] != wi:
             continue
         same = True
         for i in range(3):
-            if memo_f[h, i] != nf[k, _P + i] or memo_f[h, 3 + i] != nf[k + 1, _P + i]:
+            if memo_f[h, i] != e0[i] or memo_f[h, 3 + i] != e1[i]:
                 same = False
                 break
         if same:
@@ -362,148 +398,173 @@ def _met(
     return -1
 
 
-@njit(cache=True)
-def _path(
-    work: _Work,
+@njit(cache=True, inline="always")
+def _paths(
+    work: Work,
     paths: Paths,
-    m: int,
     R: NDArray[np.float64],
     o: NDArray[np.float64],
     q: NDArray[np.float64],
     local: NDArray[np.float64],
 ) -> tuple[int, int]:
-    """The current path of muscle m into ``work`` (OpenSim's ``GeometryPath::computePath`` and
-    ``applyWrapObjects``): (node count, the path wrap whose surface failed or -1; then
-    ``work.ends`` holds its segment's ends in its frame)."""
-    nf, ni, active = work.nf, work.ni, work.active
-    p0, npts = paths.muscle_points[m], paths.muscle_points[m + 1] - paths.muscle_points[m]
-    nw = paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
+    """The current path of every muscle (OpenSim's ``GeometryPath::computePath`` and
+    ``applyWrapObjects``), muscle k's nodes, read, into ``work.nodes_f``, ``work.nodes_i``
+    from row ``work.node_first[k]``: (muscles done, the path wrap whose surface failed or -1;
+    then ``work.ends`` holds its segment's ends in its frame). One function for all the
+    muscles: numba counts the references to every array of ``work`` and ``paths`` at each call
+    of a function it cannot simplify, a third of the time of a path without wraps."""
+    nf, ni, seen, active = work.nf, work.ni, work.seen, work.active
+    memo_f, memo_i, ends = work.memo_f, work.memo_i, work.ends
+    order, result = work.order, work.result
+    frames_R, frames_o = work.frames_R, work.frames_o
+    nodes_f, nodes_i, node_first = work.nodes_f, work.nodes_i, work.node_first
     point_coordinate, point_range, point_body = (
         paths.point_coordinate,
         paths.point_range,
         paths.point_body,
     )
-    count = 0
-    for i in range(npts):
-        j = p0 + i
-        c = point_coordinate[j]
-        if c < 0:
-            active[i] = True
-        else:
-            x = q[c]
-            lo, hi = point_range[j, 0], point_range[j, 1]
-            active[i] = lo - CONDITIONAL_TOLERANCE <= x <= hi + CONDITIONAL_TOLERANCE
-        if active[i]:
-            b = point_body[j]
-            _place(nf, count, _P, R, o, b, local, j, 0)
-            for d in range(3):
-                nf[count, _R + d] = nf[count, _P + d]
-                nf[count, _L + d] = local[j, d]
-            nf[count, _WL] = 0.0
-            ni[count, _BODY], ni[count, _SOURCE], ni[count, _WRAP] = b, i, -1
-            ni[count, _SECOND], ni[count, _KNOWN] = 0, 1
-            count += 1
-    if nw == 0:
-        return count, -1
-    return _wrap_path(work, paths, m, R, o, count)
-
-
-@njit(cache=True)
-def _wrap_path(
-    work: _Work, paths: Paths, m: int, R: NDArray[np.float64], o: NDArray[np.float64], count: int
-) -> tuple[int, int]:
-    """The passes over muscle m's wraps (:func:`_path`) from its ``count`` active points."""
-    nf, ni, seen, active = work.nf, work.ni, work.seen, work.active
-    memo_f, memo_i, ends = work.memo_f, work.memo_i, work.ends
-    order, result = work.order, work.result
-    w0, nw = paths.muscle_wraps[m], paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
-    single = nw == 1
-    for i in range(nw):
-        _wrap_frame(work.frames_R, work.frames_o, i, paths, w0 + i, R, o)
-        seen[i, 0, 3] = seen[i, 1, 3] = 0.0
-        order[i] = i
-        result[i] = NO_WRAP
-    memos = 0
-    last = np.inf
-    for kk in range(_passes(nw)):
-        for i in range(nw):
-            wi = order[i]
-            w = w0 + wi
-            result[i] = NO_WRAP
-            count = _drop(nf, ni, count, wi)
-            if not paths.wrap_active[w]:
-                continue
-            first = final = -1
-            for j in range(paths.wrap_start[w], paths.wrap_end[w] + 1):
-                if active[j]:
-                    if first < 0:
-                        first = j
-                    final = j
-            if first < 0:
-                return count, -1
-            start = end = 0
-            for k in range(count):
-                if ni[k, _SOURCE] == first:
-                    start = k
+    wrap_kind, wrap_body, poses, wrap_size = (
+        paths.wrap_kind,
+        paths.wrap_body,
+        paths.wrap_pose,
+        paths.wrap_size,
+    )
+    wrap_axis, wrap_sign, wrap_method = paths.wrap_axis, paths.wrap_sign, paths.wrap_method
+    wrap_start, wrap_end, wrap_active = paths.wrap_start, paths.wrap_end, paths.wrap_active
+    muscles = paths.muscle_points.shape[0] - 1
+    node_first[0] = 0
+    for m in range(muscles):
+        p0, npts = paths.muscle_points[m], paths.muscle_points[m + 1] - paths.muscle_points[m]
+        w0, nw = paths.muscle_wraps[m], paths.muscle_wraps[m + 1] - paths.muscle_wraps[m]
+        count = 0
+        for i in range(npts):
+            j = p0 + i
+            c = point_coordinate[j]
+            if c < 0:
+                active[i] = True
+            else:
+                x = q[c]
+                lo, hi = point_range[j, 0], point_range[j, 1]
+                active[i] = lo - CONDITIONAL_TOLERANCE <= x <= hi + CONDITIONAL_TOLERANCE
+            if active[i]:
+                b = point_body[j]
+                at = _row(local, j, 0)
+                p = _place(R, o, b, at)
+                _put(nf, count, _P, p)
+                _put(nf, count, _R, p)
+                _put(nf, count, _L, at)
+                nf[count, _WL] = 0.0
+                ni[count, _BODY], ni[count, _SOURCE], ni[count, _WRAP] = b, i, -1
+                ni[count, _SECOND], ni[count, _KNOWN] = 0, 1
+                count += 1
+        if nw > 0:  # the passes over the wraps
+            single = nw == 1
+            for i in range(nw):
+                _wrap_frame(frames_R, frames_o, i, wrap_body[w0 + i], poses, w0 + i, R, o)
+                seen[i, 0, 3] = seen[i, 1, 3] = 0.0
+                order[i] = i
+                result[i] = NO_WRAP
+            memos = 0
+            last = np.inf
+            stop = False
+            for kk in range(_passes(nw)):
+                for i in range(nw):
+                    wi = order[i]
+                    w = w0 + wi
+                    result[i] = NO_WRAP
+                    count = _drop(nf, ni, count, wi)
+                    if not wrap_active[w]:
+                        continue
+                    first = final = -1
+                    for j in range(wrap_start[w], wrap_end[w] + 1):
+                        if active[j]:
+                            if first < 0:
+                                first = j
+                            final = j
+                    if first < 0:  # (OpenSim ends the passes here)
+                        stop = True
+                        break
+                    start = end = 0
+                    for k in range(count):
+                        if ni[k, _SOURCE] == first:
+                            start = k
+                            break
+                    for k in range(count):
+                        if ni[k, _SOURCE] == final:
+                            end = k
+                            break
+                    Rw = _matrix(frames_R, wi)
+                    ow = _row(frames_o, wi, 0)
+                    kind, size = wrap_kind[w], _row(wrap_size, w, 0)
+                    axis, sign, method = wrap_axis[w], wrap_sign[w], wrap_method[w]
+                    best, least = -1, np.inf
+                    best_r1 = best_r2 = (0.0, 0.0, 0.0)
+                    best_len = 0.0
+                    for k in range(start, end):
+                        if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
+                            continue
+                        e0, e1 = _row(nf, k, _P), _row(nf, k + 1, _P)
+                        hit = _met(memo_f, memo_i, memos, wi, e0, e1)
+                        if hit >= 0:
+                            code, wlen = memo_i[hit, 1], memo_f[hit, _LEN]
+                            r1, r2 = _row(memo_f, hit, _R1), _row(memo_f, hit, _R2)
+                        else:
+                            p1, p2 = _in_frame(Rw, ow, e0), _in_frame(Rw, ow, e1)
+                            code, r1, r2, wlen = _surface(
+                                kind, size, axis, sign, method, p1, p2, single
+                            )
+                            if code < 0:
+                                for d in range(3):
+                                    ends[0, d], ends[1, d] = p1[d], p2[d]
+                                return m, w
+                            if memos < memo_i.shape[0]:
+                                memo_i[memos, 0], memo_i[memos, 1] = wi, code
+                                for d in range(3):
+                                    memo_f[memos, d] = e0[d]
+                                    memo_f[memos, 3 + d] = e1[d]
+                                    memo_f[memos, _R1 + d] = r1[d]
+                                    memo_f[memos, _R2 + d] = r2[d]
+                                memo_f[memos, _LEN] = wlen
+                                memos += 1
+                        result[i] = code
+                        if code == MANDATORY_WRAP:
+                            best, best_r1, best_r2, best_len = k + 1, r1, r2, wlen
+                            break
+                        if code == WRAPPED:
+                            _read(nf, ni, seen, k, k + 2)
+                            change = (
+                                _gap(Rw, ow, r1, _row(nf, k, _R))
+                                + wlen
+                                + _gap(Rw, ow, r2, _row(nf, k + 1, _R))
+                                - _length(_row(nf, k + 1, _R), _row(nf, k, _R))
+                            )
+                            if change < least:
+                                best, least = k + 1, change
+                                best_r1, best_r2, best_len = r1, r2, wlen
+                    if best >= 0:
+                        b = wrap_body[w]
+                        count = _insert_tangents(
+                            nf, ni, count, best, b, poses, w, wi, best_r1, best_r2, best_len, R, o
+                        )
+                if stop:
                     break
-            for k in range(count):
-                if ni[k, _SOURCE] == final:
-                    end = k
+                length = _seen_length(nf, ni, seen, count)
+                if abs(length - last) < WRAP_CONVERGENCE:
                     break
-            Rw, ow = work.frames_R[wi], work.frames_o[wi]
-            best, least = -1, np.inf
-            best_r1, best_r2, best_len = ends[0], ends[1], 0.0
-            for k in range(start, end):
-                if ni[k, _WRAP] >= 0 and ni[k, _WRAP] == ni[k + 1, _WRAP]:
-                    continue
-                hit = _met(memo_f, memo_i, memos, wi, nf, k)
-                if hit >= 0:
-                    code, wlen = memo_i[hit, 1], memo_f[hit, _LEN]
-                    r1, r2 = memo_f[hit, _R1 : _R1 + 3], memo_f[hit, _R2 : _R2 + 3]
-                else:
-                    _in_frame(ends[0], Rw, ow, nf, k)
-                    _in_frame(ends[1], Rw, ow, nf, k + 1)
-                    code, r1, r2, wlen = _surface(paths, w, ends[0], ends[1], single)
-                    if code < 0:
-                        return count, w
-                    if memos < memo_i.shape[0]:
-                        memo_i[memos, 0], memo_i[memos, 1] = wi, code
-                        for d in range(3):
-                            memo_f[memos, d] = nf[k, _P + d]
-                            memo_f[memos, 3 + d] = nf[k + 1, _P + d]
-                            memo_f[memos, _R1 + d] = r1[d]
-                            memo_f[memos, _R2 + d] = r2[d]
-                        memo_f[memos, _LEN] = wlen
-                        memos += 1
-                result[i] = code
-                if code == MANDATORY_WRAP:
-                    best, best_r1, best_r2, best_len = k + 1, r1, r2, wlen
-                    break
-                if code == WRAPPED:
-                    _read(nf, ni, seen, k)
-                    _read(nf, ni, seen, k + 1)
-                    change = (
-                        _gap(Rw, ow, r1, nf, k)
-                        + wlen
-                        + _gap(Rw, ow, r2, nf, k + 1)
-                        - _distance(nf, k, k + 1)
-                    )
-                    if change < least:
-                        best, least = k + 1, change
-                        best_r1, best_r2, best_len = r1, r2, wlen
-            if best >= 0:
-                count = _insert_tangents(
-                    nf, ni, count, best, paths, w, wi, best_r1, best_r2, best_len, R, o
-                )
-        length = _seen_length(nf, ni, seen, count)
-        if abs(length - last) < WRAP_CONVERGENCE:
-            break
-        last = length
-        if kk == 0 and nw > 1:
-            if result[0] == NO_WRAP and result[1] == INSIDE_RADIUS:
-                order[0], order[1] = 1, 0
-                count = _drop(nf, ni, count, 0)
-    return count, -1
+                last = length
+                if kk == 0 and nw > 1:
+                    if result[0] == NO_WRAP and result[1] == INSIDE_RADIUS:
+                        order[0], order[1] = 1, 0
+                        count = _drop(nf, ni, count, 0)
+        _read(nf, ni, seen, 0, count)
+        base = node_first[m]
+        for k in range(count):
+            for c in range(_NF):
+                nodes_f[base + k, c] = nf[k, c]
+            for c in range(_NI):
+                nodes_i[base + k, c] = ni[k, c]
+        node_first[m + 1] = base + count
+    return muscles, -1
 
 
 @njit(cache=True)
@@ -526,31 +587,49 @@ def lengths_and_jacobians(
     every end adds its own motion e . R dx/dq. ``failed``: -1, or the path wrap whose surface
     could not be computed (an ellipsoid's ``NOT_CONVERGED``), ``ends`` (2, 3) its segment's
     ends in its frame."""
+    work = path_work(paths, R.shape[0], J.shape[2])
+    return lengths_and_jacobians_into(work, paths, R, o, J, q, local, dlocal)
+
+
+@njit(cache=True, inline="always")
+def lengths_and_jacobians_into(
+    work: Work,
+    paths: Paths,
+    R: NDArray[np.float64],
+    o: NDArray[np.float64],
+    J: NDArray[np.float64],
+    q: NDArray[np.float64],
+    local: NDArray[np.float64],
+    dlocal: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int, NDArray[np.float64]]:
+    """:func:`lengths_and_jacobians` in the working arrays ``work`` (:func:`path_work`, made
+    once for the paths, nb and n): returns its arrays ``work.lengths``, ``work.dl`` and
+    ``work.ends``, which the next call overwrites."""
     m = paths.muscle_points.shape[0] - 1
     nb = R.shape[0]
     jacobians = J.shape[0] > 0
     n = J.shape[2]
-    lengths = np.empty(m)
-    dl = np.zeros((m, n))
-    pull = np.zeros((nb, 6))
-    pulled = np.zeros(nb, np.bool_)
-    work = _work(paths)
-    nf, ni, seen = work.nf, work.ni, work.seen
+    if work.dl.shape != (m, n) or work.pull.shape[0] != nb:
+        raise ValueError("the path work arrays were made for other paths, bodies or coordinates")
+    lengths, dl, pull, pulled = work.lengths, work.dl, work.pull, work.pulled
+    dl[:] = 0.0
+    _, failed = _paths(work, paths, R, o, q, local)
+    if failed >= 0:
+        return lengths, dl, failed, work.ends
+    nf, ni, node_first = work.nodes_f, work.nodes_i, work.node_first
     point_moving = paths.point_moving
     for k in range(m):
-        count, failed = _path(work, paths, k, R, o, q, local)
-        if failed >= 0:
-            return lengths, dl, failed, work.ends
-        lengths[k] = _seen_length(nf, ni, seen, count)
+        a, z = node_first[k], node_first[k + 1]
+        lengths[k] = _read_length(nf, ni, a, z)
         if not jacobians:
             continue
         pull[:] = 0.0
         pulled[:] = False
         p0 = paths.muscle_points[k]
-        for s in range(count - 1):
+        for s in range(a, z - 1):
             if ni[s, _WRAP] >= 0 and ni[s, _WRAP] == ni[s + 1, _WRAP]:
                 continue
-            norm = _distance(nf, s, s + 1)
+            norm = _length(_row(nf, s + 1, _R), _row(nf, s, _R))
             if norm == 0:
                 continue
             ex = (nf[s + 1, _R] - nf[s, _R]) / norm
@@ -618,23 +697,12 @@ def path_nodes(
     muscle's wraps; -1: none) (N,), length on the wrap surface before the node (N,) m, failed,
     ends) (``failed``, ``ends`` as :func:`lengths_and_jacobians`')."""
     m = paths.muscle_points.shape[0] - 1
-    cap = paths.muscle_points[m] + 2 * paths.muscle_wraps[m]
+    work = path_work(paths, R.shape[0], 0)
+    done, failed = _paths(work, paths, R, o, q, local)
     first = np.zeros(m + 1, np.int64)
-    nodes_f = np.empty((cap, _NF))
-    nodes_i = np.empty((cap, _NI), np.int64)
-    work = _work(paths)
-    nf, ni, seen = work.nf, work.ni, work.seen
-    at, failed = 0, -1
-    for k in range(m):
-        count, failed = _path(work, paths, k, R, o, q, local)
-        if failed >= 0:
-            break
-        for j in range(count):
-            _read(nf, ni, seen, j)
-        nodes_f[at : at + count] = nf[:count]
-        nodes_i[at : at + count] = ni[:count]
-        at += count
-        first[k + 1] = at
+    first[: done + 1] = work.node_first[: done + 1]
+    at = first[done]
+    nodes_f, nodes_i = work.nodes_f, work.nodes_i
     nodes_f, nodes_i = nodes_f[:at], nodes_i[:at]
     return (
         first,
