@@ -49,7 +49,7 @@ from biomech.first_use import compiling
 from biomech.muscles.activation import _constants, thelen_rate
 from biomech.muscles.musculotendon import thelen_fiber
 from biomech.muscles.path import Muscle, _packing
-from biomech.muscles.path_packed import lengths_and_jacobians
+from biomech.muscles.path_packed import lengths_and_jacobians_into, path_work
 
 if TYPE_CHECKING:
     from biomech.models.model import Model
@@ -177,7 +177,7 @@ def _tree(
     """(R (nb, 3, 3), o (nb, 3), J (nb, 6, n), M (n, n), h (n,)) of the path bodies at
     (q, v) through the linear coupling q_full = A q + b: J = J_full A, M = A^T M_full A,
     h = A^T h_full(A q + b, A v) (:mod:`biomech.tree`'s kernels on the full model)."""
-    ints, reals, gravity, armature, frame_joint, frame_placement, A, b = geo[5:]
+    ints, reals, gravity, armature, frame_joint, frame_placement, A, b = geo[6:]
     nf, n = A.shape
     qf, vf = b.copy(), np.zeros(nf)
     for i in range(nf):
@@ -296,9 +296,9 @@ def _stage(
         if not math.isfinite(y[i]):
             return False
     q, v = y[:n], y[n : 2 * n]
-    paths, local, dlocal, failure, failure_ends = geo[:5]
+    paths, local, dlocal, failure, failure_ends, work = geo[:6]
     R, o, J, M, h = _tree(q, v, geo)
-    lengths, dl, failed, ends = lengths_and_jacobians(paths, R, o, J, q, local, dlocal)
+    lengths, dl, failed, ends = lengths_and_jacobians_into(work, paths, R, o, J, q, local, dlocal)
     if failed >= 0:
         failure[0] = failed
         failure_ends[:] = ends
@@ -688,7 +688,8 @@ def chain_arrays(
     """The ``chain`` argument of :func:`derivative`: (control times, excitation samples and
     slopes, torque samples, slopes and coordinates, muscle constants, geometry: the packed
     paths, the points' positions in their bodies, their (empty) derivatives, the failure
-    record, the packed tree, the path bodies' frames in it and the linear coupling A, b)."""
+    record, the paths' working arrays (``path_packed.path_work``: one chain per thread), the
+    packed tree, the path bodies' frames in it and the linear coupling A, b)."""
     coupling = linear_coupling(model)
     assert coupling is not None  # (the caller checks: why_not)
     pk = _packing(model)
@@ -702,6 +703,7 @@ def chain_arrays(
     local = np.ascontiguousarray(pk.locations, dtype=float)
     geo = (
         pk.paths, local, np.zeros((0, 3, model.nv)), np.full(1, -1), np.zeros((2, 3)),
+        path_work(pk.paths, len(pk.bodies), coupling[0].shape[1]),
         tr.ints, tr.reals, tr.gravity, tr.armature, *tr.frames(pk.bodies), *coupling,
     )  # fmt: skip
     return ct, U, US, TQ, TS, tidx.astype(np.int64), pack_muscles(muscles), geo
