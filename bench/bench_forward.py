@@ -190,7 +190,7 @@ def main() -> None:
         print(f"  ({method} {rtol:g}: {evaluations} evaluations of the derivative)")
     for tool, setting, seconds, e1, e2 in rows:
         print(
-            f"{tool:<9} {setting:<16} {seconds:>7.2f} {span / seconds:>11.3f} {e1:>17.2e} "
+            f"{tool:<9} {setting:<16} {seconds:>7.3f} {span / seconds:>11.3f} {e1:>17.2e} "
             f"{e2:>13.2e}"
         )
     # the ratio at matched accuracy (up to AGREE_S): each biomech setting against the cheapest
@@ -202,8 +202,8 @@ def main() -> None:
         if match:
             best = min(match, key=lambda r: r[2])
             print(
-                f"biomech {setting}: OpenSim {best[1]} is as accurate in {best[2]:.2f} s: "
-                f"OpenSim / biomech = {best[2] / seconds:.3f}"
+                f"biomech {setting}: OpenSim {best[1]} is as accurate in {best[2]:.2f} s "
+                f"(biomech {seconds:.3f} s): OpenSim / biomech = {best[2] / seconds:.3f}"
             )
 
 
