@@ -22,17 +22,19 @@ equilibrium at zero fibre velocity (:meth:`Musculotendon.equilibrium`) and the i
 activations to the first excitations.
 
 Integrators (``method``): ``"compiled"`` (the default where it applies: Thelen 2003 muscles, no
-coupling or a linear one, q_full = A q + b, as Arm26's identity, and no moving path points)
-runs the derivative and a Dormand-Prince 5(4) integrator compiled end to end, segment by
-segment between the control samples (:mod:`biomech.muscles.forward_compiled`); the others, and
-every model it does not apply to (Millard 2012 muscles, nonlinear couplings such as
+coupling or a linear one, q_full = A q + b, as Arm26's identity, and no moving path points) runs
+the derivative and a Dormand-Prince 5(4) integrator compiled end to end, segment by segment
+between the control samples (:mod:`biomech.muscles.forward_compiled`); ``"imex"``, on the same
+models, the compiled additive Runge-Kutta scheme explicit in q, v, a and implicit in the stiff
+fibre lengths (four path evaluations a step, steps the stiffness does not bound); the others,
+and every model it does not apply to (Millard 2012 muscles, nonlinear couplings such as
 Gait10dof18musc's knee, moving path points), use SciPy's ``solve_ivp``. Its default there,
 LSODA, switches between non-stiff Adams and stiff BDF steps as the problem demands: a weakly
 activated fibre on a stiff tendon makes dl_M/dt stiff (time constants of a few milliseconds
 against the ~10 ms of activation and the slower motion), while a strongly activated one does
-not. The implicit methods ("BDF", "Radau") use a Jacobian that reuses the path and
-mass-matrix evaluation for the muscle states (each muscle's states change only its own rates
-and, through its tension, dv/dt), and finite differences of the whole chain for q and v.
+not. The implicit methods ("BDF", "Radau") use a Jacobian that reuses the path and mass-matrix
+evaluation for the muscle states (each muscle's states change only its own rates and, through
+its tension, dv/dt), and finite differences of the whole chain for q and v.
 """
 
 from __future__ import annotations

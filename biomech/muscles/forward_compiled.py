@@ -27,10 +27,18 @@ step's fourth-order continuous extension (SciPy's RK45 dense output) and one eva
 for the path lengths and tendon forces, instead of a breakpoint that would cost a step (six
 evaluations).
 
-numba caches :func:`integrate` with the kernels it calls built in (the paths, the wraps, the
-tree, the muscles) and checks only this module's file: after changing one of those modules
-alone, delete this module's ``__pycache__/forward_compiled*.nbi`` and ``.nbc`` files to
-recompile it.
+:func:`integrate_imex` ("imex") steps the same segments with Kennedy and Carpenter's additive
+Runge-Kutta scheme ARK3(2)4L[2]SA, explicit in (q, v, a) and implicit in the fibre lengths l_M:
+their rates are stiff (on Arm26 replaying CMC the chain's Jacobian has eigenvalues to
+-2.3e4 /s, the fibres' own diagonal entries, where a weakly activated fibre relaxes on its
+tendon), which bounds an explicit step by stability, not accuracy. Given q and a each fibre's
+rate depends on its own length alone, so an implicit stage is one scalar Newton solve per
+muscle after the stage's one path evaluation (:func:`_stage`): four evaluations a step.
+
+numba caches :func:`integrate` and :func:`integrate_imex` with the kernels they call built in
+(the paths, the wraps, the tree, the muscles) and checks only this module's file: after changing
+one of those modules alone, delete this module's ``__pycache__/forward_compiled*.nbi`` and
+``.nbc`` files to recompile it.
 """
 
 from __future__ import annotations
