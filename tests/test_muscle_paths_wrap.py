@@ -1,6 +1,9 @@
 """The wrap surfaces alone: OpenSim 4.6 on the same segment (a muscle between two points of one
 body with a wrap object), and the shortest paths of plane geometry where they are exact."""
 
+import itertools
+import re
+
 import numpy as np
 import opensim as osim
 import pytest
@@ -335,7 +338,7 @@ def test_the_tangent_point_solve_is_numpys_solve():
     """The tangent-point iteration's in-place 4 x 4 solve against numpy.linalg.solve (LAPACK):
     random, ill-conditioned (cond up to 1e12: two backward-stable solvers agree to cond x
     a few ulps) and zero-diagonal matrices (row exchanges); a diagonal that the damping made
-    infinite gives numpy's zero step; a singular matrix numpy's error."""
+    infinite gives numpy's zero step; a singular matrix, numpy's error, is reported (False)."""
     rng = np.random.default_rng(11)
     cases = []
     for log_cond in (0, 4, 8, 12):
@@ -350,7 +353,7 @@ def test_the_tangent_point_solve_is_numpys_solve():
     for m in cases:
         b = rng.normal(size=4)
         x = b.copy()
-        path_ellipsoid._solve(m.copy(), x)
+        assert path_ellipsoid._solve(m.copy(), x)
         expected = np.linalg.solve(m, b)
         bound = np.linalg.cond(m) * FEW_ULPS * np.linalg.norm(expected)
         assert np.linalg.norm(x - expected) <= bound
@@ -359,13 +362,81 @@ def test_the_tangent_point_solve_is_numpys_solve():
     m[np.diag_indices(4)] = np.inf
     b = rng.normal(size=4)
     x = b.copy()
-    path_ellipsoid._solve(m.copy(), x)
+    assert path_ellipsoid._solve(m.copy(), x)
     assert (x == np.linalg.solve(m, b)).all() and not x.any()
     singular = np.ones((4, 4))
     with pytest.raises(np.linalg.LinAlgError, match="Singular matrix"):
         np.linalg.solve(singular, b)
-    with pytest.raises(np.linalg.LinAlgError, match="Singular matrix"):
-        path_ellipsoid._solve(singular, b.copy())
+    assert not path_ellipsoid._solve(singular, b.copy())
+
+
+@pytest.mark.parametrize(
+    ("p1", "p2", "method", "quadrant"),
+    [
+        ((-0.06, -0.06, -0.04), (0.0, 0.06, 0.04), "axial", "all"),
+        ((0.0, 0.0, -0.06), (0.0, 0.0, 0.04), "midpoint", "all"),
+        ((-0.06, -0.06, 0.0), (0.0, 0.06, 0.0), "axial", "all"),
+        ((-0.06, -0.06, 0.0), (0.0, 0.06, 0.0), "hybrid", "-y"),
+    ],
+)  # fmt: skip
+def test_a_segment_with_no_wrapping_plane_is_an_error(p1, p2, method, quadrant):
+    """Segments of exact symmetry over an ellipsoid whose surface point c1 lies on the
+    segment's line, so that no plane is spanned: OpenSim 4.6 fails there too (run in the test:
+    its length is NaN, or its lapackInverse throws "Matrix is singular"). biomech says so in
+    one line (it divided by zero or raised numpy's LinAlgError before)."""
+    dims = (0.03, 0.02, 0.02)
+    axis, sign = QUADRANTS[quadrant]
+    with pytest.raises(path_ellipsoid.EllipsoidError, match="there is no wrapping plane") as err:
+        path_ellipsoid.ellipsoid(p1, p2, dims, axis, sign, method)
+    assert "\n" not in str(err.value) and "moving a path point slightly" in str(err.value)
+    try:
+        length = opensim_length("ellipsoid", p1, p2, quadrant, False, method, dims)
+    except RuntimeError as e:
+        assert "Matrix is singular" in str(e)
+    else:
+        assert np.isnan(length)
+
+
+def test_a_singular_tangent_point_system_is_reported():
+    """A tangent-point iteration whose first system is singular (the plane's normal, the point
+    and the start all without an x component: a zero row) says so instead of raising, and its
+    error names the segment."""
+    ok, _ = path_ellipsoid._tangent_point(8.25, (0.0, 0.9, 0.5), (0.0, 3.0, 0.5), (1.0, 1.0, 1.0),
+                                          (0.0, 0.0, 1.0), -0.5)  # fmt: skip
+    assert not ok
+    err = path_ellipsoid.ellipsoid_error(
+        path_ellipsoid.SINGULAR, (0.03, 0.02, 0.02), np.array([0.0, 0.1, 0.0]), np.zeros(3)
+    )
+    assert re.fullmatch(
+        r"the segment from \(0.0, 0.1, 0.0\) to \(0.0, 0.0, 0.0\) \(m, the ellipsoid's frame\) "
+        r"over the ellipsoid \(0.03, 0.02, 0.02\) cannot be wrapped: the tangent-point "
+        r"iteration meets a singular system \(OpenSim 4.6 fails there too\); moving a path "
+        r"point slightly avoids this configuration",
+        str(err),
+    )
+
+
+def test_every_segment_of_a_symmetric_grid_wraps_or_is_an_error():
+    """Segments between the points of a grid symmetric about the ellipsoid's planes, every
+    method and several quadrants: each wraps (finite tangent points and length) or is a one-line
+    EllipsoidError, never another exception or a NaN."""
+    dims = (0.03, 0.02, 0.02)
+    grid = list(itertools.product((-0.06, 0.0, 0.06), repeat=3))
+    errors = 0
+    for p1, p2 in itertools.product(grid, grid):
+        for method in path_ellipsoid.METHODS:
+            for axis, sign in ((0, 0), (0, 1), (2, -1)):
+                try:
+                    code, r1, r2, length = path_ellipsoid.ellipsoid(
+                        p1, p2, dims, axis, sign, method
+                    )
+                except path_ellipsoid.EllipsoidError:
+                    errors += 1
+                    continue
+                assert np.isfinite(length) and length >= 0.0
+                if r1 is not None:
+                    assert np.isfinite(r1).all() and np.isfinite(r2).all()
+    assert 0 < errors < 0.2 * len(grid) ** 2 * 9
 
 
 def test_a_tangent_point_iteration_whose_damping_overflows_goes_on():
@@ -377,8 +448,8 @@ def test_a_tangent_point_iteration_whose_damping_overflows_goes_on():
     for height in (2.0, 1.2):
         p, start = (3.0, 0.1, height), (0.5, 0.1, height)
         pe = sum(x * x for x in p) - 1.0
-        x = path_ellipsoid._tangent_point(pe, start, p, a, vs, -height)
-        assert np.isfinite(x).all()
+        ok, x = path_ellipsoid._tangent_point(pe, start, p, a, vs, -height)
+        assert ok and np.isfinite(x).all()
         d1 = -2.0 * sum(r * r for r in start)
         before = path_ellipsoid._residuals(*start, d1, a, p, vs, -height)[4]
         d1 = -2.0 * sum(r * r for r in x)

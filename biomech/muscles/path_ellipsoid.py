@@ -40,7 +40,9 @@ the ellipsoid (some segments with a quadrant), where OpenSim's length is NaN, is
 The algorithm is compiled (numba): :func:`ellipsoid_kernel` takes and returns float64 arrays,
 so that a compiled caller can run it, and returns the codes ``NOT_CONVERGED`` and
 ``LEAVES_SURFACE`` where :func:`ellipsoid`, its wrapper, raises the error
-(:func:`ellipsoid_error`). The fan's chord points take their Newton steps side by side, in
+(:func:`ellipsoid_error`), and ``NO_PLANE`` and ``SINGULAR`` for the symmetric configurations
+that OpenSim cannot compute either (c1 on the segment's line: no wrapping plane; a singular
+tangent-point system). The fan's chord points take their Newton steps side by side, in
 loops the compiler vectorises, each point its own steps (to the last bit one nearest-point
 solve at a time); the tangent-point iteration's 4 x 4 systems are solved in place by Gaussian
 elimination with partial pivoting (:func:`_solve`, no allocation; OpenSim multiplies by the
@@ -78,6 +80,11 @@ NOT_CONVERGED = -1
 #: :func:`ellipsoid_kernel`'s code when the surface path leaves the surface (r1, r2: the
 #: tangent points, m)
 LEAVES_SURFACE = -2
+#: :func:`ellipsoid_kernel`'s codes of a symmetric configuration that OpenSim cannot compute
+#: either (r1, r2: the segment's ends, m): the surface point c1 on the segment's line, so no
+#: wrapping plane (OpenSim's length is NaN, or its ``lapackInverse`` throws "Matrix is
+#: singular"); a singular system of the tangent-point iteration (``lapackInverse`` throws)
+NO_PLANE, SINGULAR = -3, -4
 #: OpenSim: an end point this far inside the surface (in x^T A^-2 x - 1) is inside
 INSIDE = 1e-4
 #: OpenSim: ends whose directions from the centre differ by less than this in 1 - cos do not wrap
@@ -291,10 +298,10 @@ def _fan_sum(r1: _T3, r1r2: _T3, a: _T3, dims: _T3) -> tuple[bool, _T3]:
 
 
 @njit(cache=True, inline="always")
-def _solve(m: NDArray[np.float64], b: NDArray[np.float64]) -> None:
+def _solve(m: NDArray[np.float64], b: NDArray[np.float64]) -> bool:
     """b = m^-1 b in place, m (n x n) destroyed: Gaussian elimination with partial pivoting
     (LAPACK's ``gesv``: the first row of the largest |entry| in the column is the pivot; an
-    exactly zero pivot is a singular matrix, numpy's ``LinAlgError``). No test that m is
+    exactly zero pivot is a singular matrix: False, b undefined). No test that m is
     finite: where the damping of the tangent-point iteration overflows, m's diagonal is
     infinite, the step comes out zero and the iteration goes on, as with numpy's and
     OpenSim's solvers."""
@@ -305,7 +312,7 @@ def _solve(m: NDArray[np.float64], b: NDArray[np.float64]) -> None:
             if abs(m[i, k]) > abs(m[p, k]):
                 p = i
         if m[p, k] == 0.0:
-            raise np.linalg.LinAlgError("Singular matrix")
+            return False
         if p != k:
             for j in range(k, n):
                 m[k, j], m[p, j] = m[p, j], m[k, j]
@@ -320,6 +327,7 @@ def _solve(m: NDArray[np.float64], b: NDArray[np.float64]) -> None:
         for j in range(k + 1, n):
             x -= m[k, j] * b[j]
         b[k] = x / m[k, k]
+    return True
 
 
 @njit(cache=True)
@@ -340,12 +348,13 @@ def _residuals(
 
 
 @njit(cache=True)
-def _tangent_point(pe: float, r0: _T3, p: _T3, a: _T3, vs: _T3, vs4: float) -> _T3:
-    """The tangent point from p in the plane vs . x + vs4 = 0, from the start r0 (OpenSim's
-    ``calcTangentPoint``: a Levenberg-Marquardt iteration in (r, d1) with its step damping
-    near the line from p to the centre); ``pe`` = p^T A^-2 p - 1."""
+def _tangent_point(pe: float, r0: _T3, p: _T3, a: _T3, vs: _T3, vs4: float) -> tuple[bool, _T3]:
+    """(solvable, the tangent point from p in the plane vs . x + vs4 = 0) from the start r0
+    (OpenSim's ``calcTangentPoint``: a Levenberg-Marquardt iteration in (r, d1) with its step
+    damping near the line from p to the centre; not solvable: one of its systems is
+    singular); ``pe`` = p^T A^-2 p - 1."""
     if abs(pe) < ON_SURFACE:
-        return p
+        return True, p
     aa = (a[0] * a[0], a[1] * a[1], a[2] * a[2])
     x, y, z = r0[0], r0[1], r0[2]
     d1 = -(2.0 * x / aa[0] * x + 2.0 * y / aa[1] * y + 2.0 * z / aa[2] * z)
@@ -386,7 +395,8 @@ def _tangent_point(pe: float, r0: _T3, p: _T3, a: _T3, vs: _T3, vs4: float) -> _
                     lu[i, j] = JJ[i, j]
                 lu[i, i] = diag[i] * (1.0 + alpha)
                 vt[i] = v[i]
-            _solve(lu, vt)
+            if not _solve(lu, vt):
+                return False, (x, y, z)
             for i in range(4):
                 vt[i] = dd * vt[i] / 16.0
             x, y, z, d1 = x + vt[0], y + vt[1], z + vt[2], d1 + vt[3]
@@ -406,7 +416,7 @@ def _tangent_point(pe: float, r0: _T3, p: _T3, a: _T3, vs: _T3, vs4: float) -> _
         x, y, z, d1 = x - vt[0] * fakt, y - vt[1] * fakt, z - vt[2] * fakt, d1 - vt[3] * fakt
         e0, e1, e2, e3, ssq = _residuals(x, y, z, d1, a, p, vs, vs4)
         ssqo = ssq
-    return (x, y, z)
+    return True, (x, y, z)
 
 
 @njit(cache=True)
@@ -571,9 +581,13 @@ def _ellipsoid(
             if not ok:
                 return NOT_CONVERGED, c1, zeros, 0.0
     vs = _normalize(_cross(q1q2, _sub(q1, c1)))
+    if vs[0] == 0.0 and vs[1] == 0.0 and vs[2] == 0.0:
+        return NO_PLANE, p1, p2, 0.0
     vs4 = -_dot(vs, c1)
-    r1 = _tangent_point(q1e, r1, q1, a, vs, vs4)
-    r2 = _tangent_point(q2e, r2, q2, a, vs, vs4)
+    ok1, r1 = _tangent_point(q1e, r1, q1, a, vs, vs4)
+    ok2, r2 = _tangent_point(q2e, r2, q2, a, vs, vs4)
+    if not (ok1 and ok2):
+        return SINGULAR, p1, p2, 0.0
     far_side = False
     while True:
         ok, n, second, last, length = _surface_path(r1, r2, a, vs, vs4, far_side, factor)
@@ -613,7 +627,8 @@ def ellipsoid_kernel(
     sides), ``method`` the index of the path wrap's method in :data:`METHODS`. Returns (code,
     r1, r2, length): r1, r2 zeros and length 0 when the code is not ``MANDATORY_WRAP``;
     ``NOT_CONVERGED``: r1 the point whose nearest point did not converge (scaled units);
-    ``LEAVES_SURFACE``: r1, r2 the tangent points (m) (:func:`ellipsoid_error` words them)."""
+    ``LEAVES_SURFACE``: r1, r2 the tangent points (m); ``NO_PLANE``, ``SINGULAR``: r1, r2 the
+    segment's ends (m) (:func:`ellipsoid_error` words them)."""
     code, r1, r2, length = _ellipsoid(
         (p1[0], p1[1], p1[2]),
         (p2[0], p2[1], p2[2]),
@@ -640,10 +655,22 @@ def _not_converged(dims: ArrayLike, p: ArrayLike) -> EllipsoidError:
 def ellipsoid_error(
     code: int, dimensions: ArrayLike, r1: NDArray[np.float64], r2: NDArray[np.float64]
 ) -> EllipsoidError:
-    """The error of a failed :func:`ellipsoid_kernel` (``code`` ``NOT_CONVERGED`` or
-    ``LEAVES_SURFACE``, its r1 and r2) on the ellipsoid of semi-axes ``dimensions`` (m)."""
+    """The error of a failed :func:`ellipsoid_kernel` (``code`` ``NOT_CONVERGED``,
+    ``LEAVES_SURFACE``, ``NO_PLANE`` or ``SINGULAR``, its r1 and r2) on the ellipsoid of
+    semi-axes ``dimensions`` (m)."""
     if code == NOT_CONVERGED:
         return _not_converged(dimensions, r1)
+    if code in (NO_PLANE, SINGULAR):
+        why = (
+            "its surface point lies on the segment's line, so there is no wrapping plane"
+            if code == NO_PLANE
+            else "the tangent-point iteration meets a singular system"
+        )
+        return EllipsoidError(
+            f"the segment from {_floats(r1)} to {_floats(r2)} (m, the ellipsoid's frame) over "
+            f"the ellipsoid {_floats(dimensions)} cannot be wrapped: {why} (OpenSim 4.6 fails "
+            "there too); moving a path point slightly avoids this configuration"
+        )
     dims = _floats(dimensions)
     factor = 3.0 / (dims[0] + dims[1] + dims[2])
     return EllipsoidError(
