@@ -78,8 +78,8 @@ RTOL = 1e-7
 #: cheap
 RTOL_COMPILED = 1e-8
 #: default relative tolerance of "imex": on that replay its steps are then one per control
-#: interval (2.2 ms) or shorter, and it keeps within 6e-5 rad of the converged motion on the
-#: first 0.7 s
+#: interval (2.2 ms) or shorter, and it keeps within 1.7e-5 rad of the converged motion on the
+#: first 0.7 s (3.7e-4 over the run, whose end depends on errors of ~1e-5 rad)
 RTOL_IMEX = 1e-5
 #: speed scale of the absolute tolerance (rad/s or m/s)
 SPEED_SCALE = 10.0

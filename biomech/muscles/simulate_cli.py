@@ -76,7 +76,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         default=None,
         help="integrator: 'compiled' (Dormand-Prince 5(4), the default where it applies: "
         "Thelen2003 muscles, no moving path points), 'imex' (compiled, implicit in the fibre "
-        "lengths: fewer steps on stiff tendons, about 3e-5 rad on the Arm26 replay), or "
+        "lengths: fewer steps on stiff tendons, 2e-5 rad over the Arm26 replay's first 0.7 s), or "
         "SciPy's (LSODA, the default elsewhere)",
     )
     p.add_argument(
