@@ -3,8 +3,8 @@ Manager in the same run, on the same file, from the same initial state.
 
 Arm26 (tests/data/opensim/arm26.osim: 6 Thelen2003 muscles, 2 coordinates) replays the
 excitations and reserve torques of OpenSim's CMC tutorial (arm26_controls.sto, 0.03-0.99 s)
-from the first row of its states (arm26_states.sto). If biomech cannot compute the model's
-WrapEllipsoids, both run the model without those PathWraps (its cylinders stay). OpenSim: a
+from the first row of its states (arm26_states.sto), the file and the state as the tests make
+them (tests/test_muscles_forward.py: ``arm26_file``, ``cmc_run``). OpenSim: a
 PrescribedController of piecewise-linear functions and CoordinateActuators (optimal force 1 N m)
 for the reserves, Manager (Runge-Kutta-Merson) at each accuracy. biomech:
 ``biomech.muscles.forward.simulate`` with each integrator and relative tolerance; the compiled
@@ -27,16 +27,13 @@ cheapest OpenSim run that is at least as accurate.
 from __future__ import annotations
 
 import os
-import re
 import sys
 import tempfile
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
 
-DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "opensim"
 #: OpenSim's Manager accuracies and biomech's (method, rtol) settings timed
 OPENSIM_ACCURACIES = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7)
 BIOMECH_SETTINGS = (
@@ -69,59 +66,18 @@ AGREE_S = 0.7
 OUTPUT_DT = 0.01
 
 
-def model_file(folder: Path, cylinders: bool = False) -> tuple[Path, bool]:
-    """Arm26 as biomech reads it: (file, whether its ellipsoid wraps are kept); ``cylinders``:
-    without its ellipsoid wraps in any case."""
-    import biomech.opensim
-    from biomech.muscles import path_lengths
-    from biomech.muscles.path import PathError
-
-    text = (DATA / "arm26.osim").read_text()
-    path = folder / "arm26.osim"
-    path.write_text(text)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        model = biomech.opensim.read(path)
-    if not cylinders:
-        try:
-            path_lengths(model, model.neutral())
-            return path, True
-        except PathError:  # a wrap surface biomech does not compute
-            pass
-    names = re.findall(r'<WrapEllipsoid name="([^"]+)"', text)
-    over = "|".join(map(re.escape, names))
-    text = re.sub(
-        rf'<PathWrap name="[^"]*">(?:(?!</PathWrap>).)*?<wrap_object>({over})</wrap_object>'
-        r".*?</PathWrap>",
-        "",
-        text,
-        flags=re.S,
-    )
-    path.write_text(text)
-    return path, False
-
-
 def main() -> None:
     cylinders = "--cylinders" in sys.argv[1:]
     os.chdir(tempfile.mkdtemp(prefix="bench_forward_"))
-    import biomech.opensim
-    from biomech.io.storage import read_storage
     from biomech.muscles.forward import simulate
     from tests.osim_forward import manager_run
+    from tests.test_muscles_forward import arm26_file, cmc_run, read
 
-    path, ellipsoids = model_file(Path("."), cylinders)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        model = biomech.opensim.read(path)
-    controls = read_storage(DATA / "arm26_controls.sto")
-    states = read_storage(DATA / "arm26_states.sto")
-    names, coords = model.muscles.names(), model.coordinate_names
-    exc = {k: controls.column(k) for k in names}
-    torques = {c: controls.column(f"{c}_reserve") for c in coords}
-    q0 = np.array([states.column(c)[0] for c in coords])
-    v0 = np.array([states.column(f"{c}_u")[0] for c in coords])
-    a0 = np.array([states.column(f"{k}.activation")[0] for k in names])
-    l0 = np.array([states.column(f"{k}.fiber_length")[0] for k in names])
+    ellipsoids = not cylinders
+    path = arm26_file(Path("."), ellipsoids=ellipsoids)
+    model = read(path)
+    controls, _, exc, torques, (q0, v0, a0, l0) = cmc_run(model)
+    coords = model.coordinate_names
     t0, t1 = float(controls.time[0]), float(controls.time[-1])
     times = np.append(np.arange(t0, t1 - 1e-9, OUTPUT_DT), t1)
     span = t1 - t0

@@ -39,6 +39,18 @@ from tests.tolerances import (
 pytestmark = pytest.mark.usefixtures("osim_cwd")
 
 
+def cmc_chain(model):
+    """Arm26 driven by CMC's excitations and reserve torques: (control times, the Python chain,
+    the compiled chain's arrays, CMC's first coordinates and fibre lengths)."""
+    controls, _, excitations, torques, (q0, _, _, l0) = cmc_run(model)
+    tt, u = check_controls(model, controls.time, excitations)
+    tidx = np.arange(model.nv)
+    TQ = np.column_stack([torques[c] for c in model.coordinate_names])
+    chain = _Chain(model, _Excitations(tt, u), _Excitations(tt, TQ), tidx)
+    args = forward_compiled.chain_arrays(model, chain.muscles.muscles, tt, u, TQ, tidx)
+    return tt, chain, args, q0, l0
+
+
 @pytest.mark.parametrize("ellipsoids", [False, True])
 def test_compiled_derivative_is_the_chain(ellipsoids, tmp_path):
     """Arm26 with CMC's excitations and reserve torques: at random states (activations also
@@ -47,12 +59,7 @@ def test_compiled_derivative_is_the_chain(ellipsoids, tmp_path):
     if ellipsoids and not computes_ellipsoids():
         pytest.skip("biomech does not compute WrapEllipsoid")
     model = read(arm26_file(tmp_path, ellipsoids=ellipsoids))
-    controls, _, excitations, torques, (q0, _, _, l0) = cmc_run(model)
-    tt, u = check_controls(model, controls.time, excitations)
-    tidx = np.arange(model.nv)
-    TQ = np.column_stack([torques[c] for c in model.coordinate_names])
-    chain = _Chain(model, _Excitations(tt, u), _Excitations(tt, TQ), tidx)
-    args = forward_compiled.chain_arrays(model, chain.muscles.muscles, tt, u, TQ, tidx)
+    tt, chain, args, q0, l0 = cmc_chain(model)
     n, m = model.nv, chain.m
     rng = np.random.default_rng(7)
     for _ in range(6):
@@ -158,12 +165,7 @@ def test_imex_stage_solves_the_implicit_fibre_equation(tmp_path):
     Z = base + h gamma v_M(Z), with v_M the Python chain's fibre rate at the state with Z, and
     its other rates are the Python chain's."""
     model = read(arm26_file(tmp_path, ellipsoids=False))
-    controls, _, excitations, torques, (q0, _, _, l0) = cmc_run(model)
-    tt, u = check_controls(model, controls.time, excitations)
-    tidx = np.arange(model.nv)
-    TQ = np.column_stack([torques[c] for c in model.coordinate_names])
-    chain = _Chain(model, _Excitations(tt, u), _Excitations(tt, TQ), tidx)
-    args = forward_compiled.chain_arrays(model, chain.muscles.muscles, tt, u, TQ, tidx)
+    tt, chain, args, q0, l0 = cmc_chain(model)
     n, m = model.nv, chain.m
     rng = np.random.default_rng(11)
     for _ in range(6):

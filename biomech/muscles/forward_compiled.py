@@ -406,6 +406,52 @@ def initial_step(
 
 
 @njit(cache=True, error_model="numpy")
+def _start(
+    breaks: NDArray[np.float64],
+    segs: NDArray[np.int64],
+    out_t: NDArray[np.float64],
+    j: int,
+    y: NDArray[np.float64],
+    f: NDArray[np.float64],
+    rtol: float,
+    atol: NDArray[np.float64],
+    chain: tuple[Any, ...],
+    Y: NDArray[np.float64],
+    L: NDArray[np.float64],
+    F: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+    force: NDArray[np.float64],
+) -> tuple[int, float]:
+    """The start of an integration (two evaluations): f at y, an output at breaks[0], the
+    initial step; returns (the next output, the initial step). A path wrap that fails stops
+    it with geo's failure record set."""
+    derivative(breaks[0], y, segs[0], chain, f, lengths, force)
+    if chain[7][3][0] >= 0:
+        return j, 0.0
+    if j < out_t.size and out_t[j] == breaks[0]:
+        Y[j], L[j], F[j] = y, lengths, force
+        j += 1
+    span = breaks[breaks.size - 1] - breaks[0]
+    return j, initial_step(breaks[0], y, f, span, rtol, atol, segs[0], chain, lengths, force)
+
+
+@njit(cache=True)
+def _next_step(
+    norm: float, order: float, h: float, h_abs: float, clipped: bool, rejected: bool
+) -> tuple[bool, float]:
+    """(accepted, the next step size) after a step h with error ``norm`` (SciPy's control: the
+    factor SAFETY norm^(-1/order) in [MIN_FACTOR, MAX_FACTOR], at most 1 after a rejection; a
+    step cut short by the breakpoint (``clipped``) keeps the size proposed before it, h_abs)."""
+    if norm < 1.0:
+        factor = MAX_FACTOR if norm == 0 else min(MAX_FACTOR, SAFETY * norm ** (-1 / order))
+        if rejected:
+            factor = min(1.0, factor)
+        return True, max(h * factor, h_abs) if clipped and not rejected else h * factor
+    factor = SAFETY * norm ** (-1 / order) if math.isfinite(norm) else MIN_FACTOR
+    return False, h * max(MIN_FACTOR, factor)
+
+
+@njit(cache=True, error_model="numpy")
 def integrate(
     breaks: NDArray[np.float64],
     segs: NDArray[np.int64],
@@ -439,16 +485,8 @@ def integrate(
     failure = chain[7][3]
     evaluations = 0
     if h_abs == 0.0:
-        derivative(breaks[0], y, segs[0], chain, f, lengths, force)
-        evaluations += 1
-        if failure[0] >= 0:
-            return PATH_FAILED, k0, j, h_abs, evaluations
-        if j < out_t.size and out_t[j] == breaks[0]:
-            Y[j], L[j], F[j] = y, lengths, force
-            j += 1
-        span = breaks[breaks.size - 1] - breaks[0]
-        h_abs = initial_step(breaks[0], y, f, span, rtol, atol, segs[0], chain, lengths, force)
-        evaluations += 1
+        j, h_abs = _start(breaks, segs, out_t, j, y, f, rtol, atol, chain, Y, L, F, lengths, force)
+        evaluations += 2
         if failure[0] >= 0:
             return PATH_FAILED, k0, j, h_abs, evaluations
     K = np.empty((7, n))
@@ -493,15 +531,9 @@ def integrate(
                     err[i] = acc * h
                     scale[i] = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
                 norm = _rms(err, scale)
-                if norm < 1.0:
-                    factor = MAX_FACTOR if norm == 0 else min(MAX_FACTOR, SAFETY * norm**-0.2)
-                    if rejected:
-                        factor = min(1.0, factor)
-                    # a step cut short by the breakpoint keeps the size proposed before it
-                    h_abs = max(h * factor, h_abs) if clipped and not rejected else h * factor
+                accepted, h_abs = _next_step(norm, 5.0, h, h_abs, clipped, rejected)
+                if accepted:
                     break
-                factor = SAFETY * norm**-0.2 if math.isfinite(norm) else MIN_FACTOR
-                h_abs = h * max(MIN_FACTOR, factor)
                 rejected = True
             while j < out_t.size and out_t[j] <= t_new:
                 if out_t[j] == t_new:
@@ -565,16 +597,8 @@ def integrate_imex(
     failure = chain[7][3]
     evaluations = 0
     if h_abs == 0.0:
-        derivative(breaks[0], y, segs[0], chain, f, lengths, force)
-        evaluations += 1
-        if failure[0] >= 0:
-            return PATH_FAILED, k0, j, h_abs, evaluations
-        if j < out_t.size and out_t[j] == breaks[0]:
-            Y[j], L[j], F[j] = y, lengths, force
-            j += 1
-        span = breaks[breaks.size - 1] - breaks[0]
-        h_abs = initial_step(breaks[0], y, f, span, rtol, atol, segs[0], chain, lengths, force)
-        evaluations += 1
+        j, h_abs = _start(breaks, segs, out_t, j, y, f, rtol, atol, chain, Y, L, F, lengths, force)
+        evaluations += 2
         if failure[0] >= 0:
             return PATH_FAILED, k0, j, h_abs, evaluations
     K = np.empty((4, n))
@@ -636,14 +660,9 @@ def integrate_imex(
                         return PATH_FAILED, k, j, h_abs, evaluations
                     if not ok:
                         norm = np.inf
-                if norm < 1.0:
-                    factor = MAX_FACTOR if norm == 0 else min(MAX_FACTOR, SAFETY * norm ** (-1 / 3))
-                    if rejected:
-                        factor = min(1.0, factor)
-                    h_abs = max(h * factor, h_abs) if clipped and not rejected else h * factor
+                accepted, h_abs = _next_step(norm, 3.0, h, h_abs, clipped, rejected)
+                if accepted:
                     break
-                factor = SAFETY * norm ** (-1 / 3) if math.isfinite(norm) else MIN_FACTOR
-                h_abs = h * max(MIN_FACTOR, factor)
                 rejected = True
             while j < out_t.size and out_t[j] <= t_new:
                 if out_t[j] == t_new:

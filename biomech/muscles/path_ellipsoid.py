@@ -65,6 +65,7 @@ from biomech.muscles.path_wrap import (
     ROUNDOFF,
     Wrap,
     _add,
+    _array,
     _cross,
     _div,
     _dot,
@@ -603,14 +604,6 @@ def _ellipsoid(
             continue
         break
     return MANDATORY_WRAP, _div(r1, factor), _div(r2, factor), length / factor
-
-
-@njit(cache=True)
-def _array(v: _T3) -> NDArray[np.float64]:
-    """v as a numpy array."""
-    out = np.empty(3)
-    out[0], out[1], out[2] = v
-    return out
 
 
 @njit(cache=True)
